@@ -1,0 +1,69 @@
+"""`lfd`: one console script, one subcommand per pipeline stage.
+
+    lfd --help
+    lfd sim scenes
+    lfd demo
+
+Verb modules are imported to build their parsers; they keep heavy imports (torch, mujoco,
+mediapipe, lerobot) inside their `run` functions so that `lfd --help` stays instant.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from lfd import __version__
+from lfd.errors import LfdUserError
+
+# verb -> module defining `register(subparsers)`; the order is the order shown in --help.
+VERBS: dict[str, str] = {
+    "demo": "lfd.cli.demo",
+    "sim": "lfd.cli.sim",
+    "perceive": "lfd.cli.perceive",
+    "hands": "lfd.cli.hands",
+    "models": "lfd.cli.models",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lfd",
+        description="Learning from demonstration: demo recordings -> LeRobot datasets -> models -> "
+        "evaluation on simulated robots in MuJoCo, viewable in rerun.",
+        epilog="Run `lfd VERB --help` for the flags of one verb. User errors exit with status 2.",
+    )
+    parser.add_argument("--version", action="version", version=f"lfd {__version__}")
+    sub = parser.add_subparsers(dest="verb", metavar="VERB")
+    for verb, module in VERBS.items():
+        try:
+            importlib.import_module(module).register(sub)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:  # a real import error inside the verb module
+                raise
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    func = getattr(args, "func", None)
+    if func is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(func(args) or 0)
+    except LfdUserError as exc:
+        print(f"lfd: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lfd: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        os._exit(0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

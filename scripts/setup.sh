@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Sets up lfd on a fresh Debian/Ubuntu machine: system packages for offscreen OpenGL, a Python 3.12
+# virtual environment in .venv with lfd installed (editable), and with --test the test extras and
+# the MediaPipe hand model.  Safe to run again: every step is skipped when already done.
+#   bash scripts/setup.sh          # runtime
+#   bash scripts/setup.sh --test   # runtime + pytest + hand model for the test suite
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+want_test=0
+[[ "${1:-}" == "--test" ]] && want_test=1
+
+# Offscreen rendering for MuJoCo: EGL (Mesa) and OSMesa as a fallback.
+apt_pkgs=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 libgl1)
+missing=()
+for p in "${apt_pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
+if ((${#missing[@]})); then
+  if [[ $(id -u) -eq 0 ]]; then SUDO=""; else SUDO="sudo"; fi
+  echo "setup: installing system packages: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# A working Python 3.12 (pyenv shims may exist without the version being selected).
+find_python() {
+  local c
+  for c in python3.12 "$HOME"/.pyenv/versions/3.12*/bin/python3.12 /usr/local/bin/python3.12 /usr/bin/python3.12; do
+    if command -v "$c" >/dev/null 2>&1 && "$c" -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null; then
+      echo "$c"; return 0
+    fi
+  done
+  return 1
+}
+if [[ ! -x .venv/bin/python ]]; then
+  PY=$(find_python) || { echo "setup: error: Python 3.12 not found; install python3.12 and rerun" >&2; exit 2; }
+  "$PY" -m venv .venv
+  .venv/bin/python -m pip install -q --upgrade pip
+fi
+
+extras=""
+((want_test)) && extras="[test]"
+.venv/bin/python -m pip install -q -e ".${extras}"
+
+if ((want_test)); then
+  .venv/bin/lfd models fetch hands
+fi
+echo "setup: done (.venv ready)"

@@ -1,0 +1,1 @@
+"""Pure geometry: transforms, back-projection, cylinders, rotations (numpy in, numpy out)."""

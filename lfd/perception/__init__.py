@@ -1,0 +1,1 @@
+"""Perception: segmentation, connected components, cylinders, trajectories and hand keypoints."""

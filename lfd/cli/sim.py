@@ -1,0 +1,110 @@
+"""`lfd sim`: the MuJoCo world.  Record scripted pouring demos and list what the world holds.
+
+    lfd sim scenes
+    lfd sim record-demo --scene pour --seed 3 --out demos/seed3
+    lfd sim record-demo --seed 4 --out demos/s4 --source cup_small --target bowl --material beads --duration 8
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from lfd.errors import LfdUserError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sim", help="MuJoCo world: record scripted demos, list scenes",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = p.add_subparsers(dest="sim_verb", metavar="SIM_VERB")
+    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+
+    sc = s.add_parser("scenes", help="list scenes, containers and materials")
+    sc.add_argument("--json", action="store_true", help="machine-readable output")
+    sc.set_defaults(func=run_scenes)
+
+    r = s.add_parser(
+        "record-demo", help="record a scripted, human-like pour into a demo folder",
+        description="Record a seeded, scripted pour (lift, tilt to 110-150 deg, hold, return) of the "
+        "source container into the target as a demo folder: rgb.mp4, depth/*.png (uint16, metres = "
+        "value * depth_scale), camera.json, meta.json and groundtruth.json (per-frame container poses "
+        "and material counts).  Format: datasets/README.md.  Choices not given are drawn from --seed.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    r.add_argument("--scene", default="pour", help="scene name (see `lfd sim scenes`)")
+    r.add_argument("--seed", type=int, default=0, help="seed for container pair, placement, speed, tilt, count")
+    r.add_argument("--out", required=True, type=Path, help="new (or empty) output folder")
+    r.add_argument("--duration", type=float, default=None, help="seconds of demo (default: 9-11 s from the seed)")
+    r.add_argument("--source", default=None, help="source container (default: from the seed)")
+    r.add_argument("--target", default=None, help="target container (default: from the seed)")
+    r.add_argument("--material", default=None, help="pouring material (default: from the seed)")
+    r.add_argument("--n-material", type=int, default=None, help="number of material pieces")
+    r.add_argument("--width", type=int, default=640, help="image width in pixels")
+    r.add_argument("--height", type=int, default=480, help="image height in pixels")
+    r.add_argument("--fps", type=int, default=30, help="frames per second")
+    r.add_argument("--camera-config", type=Path, default=None,
+                   help="YAML with CameraConfig fields (width, height, fovy_deg, position, lookat, fps, "
+                   "depth_max); flags above override it")
+    r.set_defaults(func=run_record)
+
+
+def _camera(args):
+    from dataclasses import replace
+
+    from lfd.config import load_yaml
+    from lfd.sim.camera import CameraConfig
+
+    base = load_yaml(CameraConfig, args.camera_config) if args.camera_config else CameraConfig()
+    try:
+        return replace(base, width=args.width, height=args.height, fps=args.fps)
+    except ValueError as exc:
+        raise LfdUserError(str(exc)) from None
+
+
+def run_record(args) -> int:
+    from lfd.sim.containers import CONTAINERS, MATERIALS
+    from lfd.sim.record import check_out_dir, record_demo
+    from lfd.sim.scenes import SCENES
+
+    SCENES.get(args.scene)
+    for name, reg in ((args.source, CONTAINERS), (args.target, CONTAINERS), (args.material, MATERIALS)):
+        if name is not None:
+            reg.get(name)
+    if args.duration is not None and args.duration <= 0:
+        raise LfdUserError(f"--duration {args.duration}: must be positive seconds")
+    check_out_dir(args.out)
+    camera = _camera(args)
+    try:
+        summary = record_demo(args.out, scene=args.scene, seed=args.seed, duration=args.duration,
+                              source=args.source, target=args.target, material=args.material,
+                              n_material=args.n_material, camera=camera, progress=True)
+    except ValueError as exc:  # config validation (positions, counts)
+        raise LfdUserError(str(exc)) from None
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
+def run_scenes(args) -> int:
+    from lfd.sim.containers import CONTAINERS, MATERIALS, container_spec, material_spec
+    from lfd.sim.scenes import SCENES
+
+    scenes = {n: (SCENES.get(n).__doc__ or "").strip().splitlines()[0] for n in SCENES}
+    conts = {n: {"kind": (c := container_spec(n)).kind, "outer_radius_m": c.outer_radius, "height_m": c.height,
+                 "opening_radius_m": c.opening_radius} for n in CONTAINERS}
+    mats = {n: {"radius_m": (m := material_spec(n)).radius, "mass_kg": m.mass, "count_range": m.count_range}
+            for n in MATERIALS}
+    if args.json:
+        print(json.dumps({"scenes": scenes, "containers": conts, "materials": mats}, indent=1))
+        return 0
+    print("scenes:")
+    for n, doc in scenes.items():
+        print(f"  {n:12s} {doc}")
+    print("containers:")
+    for n, c in conts.items():
+        print(f"  {n:12s} {c['kind']:7s} r={c['outer_radius_m'] * 100:.1f} cm  h={c['height_m'] * 100:.1f} cm  "
+              f"opening r={c['opening_radius_m'] * 100:.1f} cm")
+    print("materials:")
+    for n, m in mats.items():
+        print(f"  {n:12s} r={m['radius_m'] * 1000:.1f} mm  {m['mass_kg'] * 1000:.1f} g  "
+              f"{m['count_range'][0]}-{m['count_range'][1]} pieces")
+    return 0

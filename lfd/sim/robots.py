@@ -1,0 +1,49 @@
+"""Robot models from mujoco-menagerie, served offline through MENAGERIE_ROOT when needed.
+
+Resolution order for the Franka Emika Panda: `$MENAGERIE_ROOT/franka_emika_panda/panda.xml` when
+the variable is set, otherwise the `mujoco-menagerie` package (which downloads on first use).
+When neither works the error says what to set.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from lfd.errors import LfdUserError
+
+PANDA = "franka_emika_panda"
+PANDA_PREFIX = "panda/"
+# Joint configuration used as the robot's home pose (the menagerie keyframe "home").
+PANDA_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)
+
+
+def panda_xml_path() -> Path:
+    """Path of the menagerie panda.xml, or an LfdUserError naming MENAGERIE_ROOT."""
+    root = os.environ.get("MENAGERIE_ROOT")
+    if root:
+        path = Path(root) / PANDA / "panda.xml"
+        if path.is_file():
+            return path
+        raise LfdUserError(
+            f"MENAGERIE_ROOT={root}: no {PANDA}/panda.xml there; point MENAGERIE_ROOT at a "
+            "mujoco_menagerie checkout (a folder holding franka_emika_panda/)"
+        )
+    try:
+        import mujoco_menagerie
+
+        return Path(mujoco_menagerie.get(PANDA).path()) / "panda.xml"
+    except Exception as exc:  # noqa: BLE001 - any download/registry failure means the same to a user
+        raise LfdUserError(
+            f"robot model {PANDA} not available ({type(exc).__name__}: {str(exc).splitlines()[0][:120]}); "
+            "set MENAGERIE_ROOT to a mujoco_menagerie checkout, e.g. MENAGERIE_ROOT=../shared/menagerie"
+        ) from None
+
+
+def attach_panda(spec, pos: tuple[float, float, float]) -> None:
+    """Attach the Panda (with its hand) to `spec`'s world at `pos`, names prefixed with 'panda/'."""
+    import mujoco
+
+    panda = mujoco.MjSpec.from_file(str(panda_xml_path()))
+    frame = spec.worldbody.add_frame(pos=list(pos))
+    frame.attach_body(panda.body("link0"), PANDA_PREFIX, "")

@@ -16,6 +16,9 @@ from dataclasses import dataclass
 from lfd.registry import Registry
 
 
+SHOULDER = 0.03  # bottles: height of the conical shoulder between body and neck, metres
+
+
 @dataclass(frozen=True)
 class ContainerSpec:
     name: str
@@ -43,8 +46,10 @@ class ContainerSpec:
 
     def inner_radius_at(self, z: float) -> float:
         """Inner radius at height z above the base (for material counting)."""
-        if self.neck_height and z > self.height - self.neck_height - 0.02:
-            return self.opening_radius
+        if self.neck_height:  # body, then a 3 cm shoulder narrowing to the neck
+            z_shoulder = self.height - self.neck_height - SHOULDER
+            share = min(1.0, max(0.0, (z - z_shoulder) / SHOULDER))
+            return self.inner_radius + share * (self.opening_radius - self.inner_radius)
         return self.inner_radius + self.flare * max(0.0, min(1.0, z / self.height))
 
 
@@ -121,7 +126,7 @@ def container_geoms(spec: ContainerSpec, prefix: str, n_segments: int = 24) -> s
         f'pos="0 0 {t / 2:.5f}" rgba="{rgba}" class="container"/>'
     ]
     if spec.neck_height:  # bottle: body, conical shoulder, neck
-        shoulder = 0.03
+        shoulder = SHOULDER
         z_body = spec.height - spec.neck_height - shoulder
         geoms += _ring(f"{prefix}_wall", r_mid, 0.0, z_body, t, n_segments, rgba)
         r_neck_mid = spec.neck_radius - t / 2

@@ -51,7 +51,7 @@ class PourScript:
     tilt_deg: float = 130.0
     duration: float = 10.0
     clearance: float = 0.03      # lowest point of the source above the target's rim, metres
-    lip_offset: float = 0.35     # lip position: this share of the target's opening radius before its centre
+    lip_offset: float = 0.6      # lip position: this share of the target's opening radius before its centre
 
     def __post_init__(self) -> None:
         if not 60.0 <= self.tilt_deg <= 179.0:

@@ -75,20 +75,25 @@ def _init_state(model, data, scene, script: PourScript | None) -> None:
     data.time = 0.0
 
 
-def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration: float | None = None,
-                source: str | None = None, target: str | None = None, material: str | None = None,
-                n_material: int | None = None, camera=None, progress: bool = False) -> dict:
-    """Record one demo folder; returns a summary (frames, counts, paths)."""
-    import cv2
+def simulate(model, data, script: PourScript | None, frames, substeps: int, on_frame) -> None:
+    """Step the demo: `on_frame(k)` sees the state at frame k, then `substeps` physics steps follow
+    with the scripted source pose set before each step."""
     import mujoco
 
-    from lfd.sim.outcome import material_counts
-    from lfd.sim.render import CameraRenderer
+    dt = model.opt.timestep
+    for k in frames:
+        on_frame(k)
+        for i in range(substeps):
+            if script is not None:
+                data.mocap_pos[0], data.mocap_quat[0] = script.pose((k * substeps + i + 1) * dt)
+            mujoco.mj_step(model, data)
 
-    out = Path(out)
-    check_out_dir(out)
-    cfg, script = randomize_demo(seed, source=source, target=target, material=material,
-                                 n_material=n_material, duration=duration, camera=camera)
+
+def prepare_demo(scene: str, seed: int, **choices):
+    """(scene, model, data, script, n_frames, substeps) for a seeded demo, state settled at frame 0."""
+    import mujoco
+
+    cfg, script = randomize_demo(seed, **choices)
     sc = build_scene(scene, cfg)
     model = sc.compile()
     data = mujoco.MjData(model)
@@ -97,6 +102,24 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
     substeps = max(1, int(round(1.0 / (cam.fps * cfg.timestep))))
     model.opt.timestep = 1.0 / (cam.fps * substeps)  # frames fall exactly on physics steps
     _init_state(model, data, sc, script)
+    return sc, model, data, script, n_frames, substeps
+
+
+def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration: float | None = None,
+                source: str | None = None, target: str | None = None, material: str | None = None,
+                n_material: int | None = None, camera=None, progress: bool = False) -> dict:
+    """Record one demo folder; returns a summary (frames, counts, paths)."""
+    import cv2
+
+    from lfd.sim.outcome import material_counts
+    from lfd.sim.render import CameraRenderer
+
+    out = Path(out)
+    check_out_dir(out)
+    sc, model, data, script, n_frames, substeps = prepare_demo(
+        scene, seed, source=source, target=target, material=material, n_material=n_material,
+        duration=duration, camera=camera)
+    cfg, cam = sc.config, sc.config.camera
 
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
@@ -120,7 +143,6 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
 
 
 def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, Renderer, counts_fn, cv2):
-    import mujoco
     from tqdm import tqdm
 
     cam = sc.config.camera
@@ -129,9 +151,8 @@ def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, R
     poses = {role: {"pos": [], "quat_wxyz": []} for role in sc.containers}
     counts: dict[str, list[int]] = {k: [] for k in ("source", "target", "spilled", "in_flight")}
     body_ids = {role: model.body(role).id for role in sc.containers}
-    dt = model.opt.timestep
     with Renderer(model, CAMERA_NAME, cam.width, cam.height) as rend:
-        for k in tqdm(range(n_frames), desc="record-demo", unit="frame", disable=not progress):
+        def on_frame(k: int) -> None:
             video.write(rend.rgb(data))
             depth = _encode_depth(rend.depth(data), C.DEFAULT_DEPTH_SCALE, cam.depth_max)
             cv2.imwrite(str(tmp / C.DEMO_DEPTH_DIR / C.DEMO_DEPTH_PATTERN.format(k)), depth,
@@ -141,11 +162,9 @@ def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, R
                 poses[role]["quat_wxyz"].append(data.xquat[bid].round(7).tolist())
             for key, val in counts_fn(model, data, sc).items():
                 counts[key].append(val)
-            for i in range(substeps):
-                if script is not None:
-                    pos, quat = script.pose((k * substeps + i + 1) * dt)
-                    data.mocap_pos[0], data.mocap_quat[0] = pos, quat
-                mujoco.mj_step(model, data)
+
+        frames = tqdm(range(n_frames), desc="record-demo", unit="frame", disable=not progress)
+        simulate(model, data, script, frames, substeps, on_frame)
     video.close()
     containers = {
         role: {"name": spec.name, "kind": spec.kind, "outer_radius": spec.outer_radius,

@@ -22,6 +22,7 @@ TABLE_HEIGHT = 0.75          # metres, top surface
 TABLE_CENTRE = (0.45, 0.0)   # x, y of the table centre
 TABLE_HALF = (0.50, 0.55)    # half extents of the top
 CAMERA_NAME = "front"
+HAND = "hand"                           # mocap body of the scripted human (pour scenes)
 ROBOT_BASE = (0.02, 0.0, TABLE_HEIGHT)  # the Panda stands on the table, near its edge
 
 
@@ -88,7 +89,7 @@ _HEADER = """
       <geom friction="0.8 0.01 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" condim="4"/>
     </default>
     <default class="material">
-      <geom friction="0.5 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001" condim="3"/>
+      <geom friction="0.5 0.005 0.002" solref="0.008 1" solimp="0.95 0.99 0.001" condim="6"/>
     </default>
   </default>
   <asset>
@@ -117,10 +118,8 @@ def _table() -> str:
     )
 
 
-def _container_body(name: str, spec: ContainerSpec, xy: tuple[float, float], mocap: bool) -> str:
+def _container_body(name: str, spec: ContainerSpec, xy: tuple[float, float]) -> str:
     pos = f"{xy[0]:.5f} {xy[1]:.5f} {TABLE_HEIGHT:.5f}"
-    if mocap:  # a mocap body plays the human hand: kinematic, exactly on the scripted path
-        return f'<body name="{name}" mocap="true" pos="{pos}">{container_geoms(spec, name)}</body>'
     h, r = spec.height, spec.outer_radius
     ixx = spec.mass * (3 * r * r + h * h) / 12
     izz = spec.mass * r * r / 2
@@ -129,6 +128,17 @@ def _container_body(name: str, spec: ContainerSpec, xy: tuple[float, float], moc
         f'<inertial pos="0 0 {h / 3:.4f}" mass="{spec.mass}" diaginertia="{ixx:.6g} {ixx:.6g} {izz:.6g}"/>'
         f"{container_geoms(spec, name)}</body>"
     )
+
+
+def _hand(xy: tuple[float, float]) -> tuple[str, str]:
+    """The scripted human's hand: a mocap body welded to the source container.
+
+    A weld (not a mocap container) gives the container real velocities, so contacts with the
+    material see a moving wall instead of a teleporting one.
+    """
+    body = f'<body name="{HAND}" mocap="true" pos="{xy[0]:.5f} {xy[1]:.5f} {TABLE_HEIGHT:.5f}"/>'
+    equality = f'<equality><weld name="hand_grip" body1="{HAND}" body2="source" solref="0.004 1"/></equality>'
+    return body, equality
 
 
 def _layer_slots(r_free: float, r: float) -> list[tuple[float, float]]:
@@ -168,28 +178,30 @@ def _material_bodies(mat: MaterialSpec, pts: np.ndarray) -> tuple[str, list[str]
     return xml, names
 
 
-def _world(cfg: SceneConfig, source_mocap: bool, extra_body: str = "") -> tuple[str, list[str]]:
+def _world(cfg: SceneConfig) -> tuple[str, list[str]]:
+    """Worldbody content and the equality block (the hand weld when the human pours)."""
     src, tgt, mat = container_spec(cfg.source), container_spec(cfg.target), material_spec(cfg.material)
     pts = material_start_positions(src, mat, cfg.n_material, cfg.source_xy, seed=0)
     mat_xml, mat_names = _material_bodies(mat, pts)
+    hand, equality = _hand(cfg.source_xy) if cfg.source_mocap else ("", "")
     body = (
         '<light name="sun" pos="0.5 -0.3 2.5" dir="0 0.2 -1" directional="true" castshadow="false" '
         'diffuse="0.6 0.6 0.6"/>'
         '<geom name="floor" type="plane" size="3 3 0.1" material="floor_mat"/>'
-        f"{_table()}{extra_body}"
-        f"{_container_body('source', src, cfg.source_xy, mocap=source_mocap)}"
-        f"{_container_body('target', tgt, cfg.target_xy, mocap=False)}"
+        f"{_table()}{hand}"
+        f"{_container_body('source', src, cfg.source_xy)}"
+        f"{_container_body('target', tgt, cfg.target_xy)}"
         f"{mat_xml}{cfg.camera.mjcf(CAMERA_NAME)}"
     )
-    return body, mat_names
+    return f"<worldbody>{body}</worldbody>{equality}", mat_names
 
 
 @SCENES.register("pour")
 def pour_scene(cfg: SceneConfig) -> Scene:
-    """The demonstration scene: no robot; the source container is a mocap body (the human's hand)."""
-    body, mat_names = _world(cfg, source_mocap=cfg.source_mocap)
+    """The demonstration scene: no robot; a mocap hand (the human) carries the source container."""
+    world, mat_names = _world(cfg)
     xml = (f'<mujoco model="pour">{_HEADER.format(timestep=cfg.timestep, w=cfg.camera.width, h=cfg.camera.height)}'
-           f"<worldbody>{body}</worldbody></mujoco>")
+           f"{world}</mujoco>")
     return Scene("pour", xml, cfg, {"source": container_spec(cfg.source), "target": container_spec(cfg.target)},
                  material_spec(cfg.material), mat_names)
 
@@ -201,9 +213,9 @@ def panda_pour_scene(cfg: SceneConfig) -> Scene:
     With `source_mocap=False` (evaluation) both containers are free bodies for the robot to handle;
     with True a scripted human pours in front of the robot, which holds its home pose.
     """
-    body, mat_names = _world(cfg, source_mocap=cfg.source_mocap)
+    world, mat_names = _world(cfg)
     xml = (f'<mujoco model="panda_pour">{_HEADER.format(timestep=cfg.timestep, w=cfg.camera.width, h=cfg.camera.height)}'
-           f"<worldbody>{body}</worldbody></mujoco>")
+           f"{world}</mujoco>")
     return Scene("panda_pour", xml, cfg, {"source": container_spec(cfg.source), "target": container_spec(cfg.target)},
                  material_spec(cfg.material), mat_names, robot_base=ROBOT_BASE)
 

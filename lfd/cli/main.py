@@ -23,7 +23,13 @@ VERBS: dict[str, str] = {
     "demo": "lfd.cli.demo",
     "sim": "lfd.cli.sim",
     "perceive": "lfd.cli.perceive",
+    "dataset": "lfd.cli.dataset",
+    "viz": "lfd.cli.viz",
     "hands": "lfd.cli.hands",
+    "augment": "lfd.cli.augment",
+    "train": "lfd.cli.train",
+    "eval": "lfd.cli.eval",
+    "predict": "lfd.cli.predict",
     "models": "lfd.cli.models",
 }
 

@@ -1,0 +1,95 @@
+"""`lfd dataset`: build LeRobot datasets from demonstrations, and inspect them.
+
+    lfd dataset build demos/s0 demos/s1 --out datasets/pour --repo-id lfd/pour --workers 2
+    lfd dataset build clip.mp4 --out datasets/hand --repo-id lfd/hand --task "open the hand"
+    lfd dataset info datasets/pour
+    lfd dataset validate datasets/pour
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from lfd.errors import LfdUserError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("dataset", help="build LeRobot datasets from demos; info; validate",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = p.add_subparsers(dest="dataset_verb", metavar="DATASET_VERB")
+    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+
+    b = s.add_parser("build", help="demo folders / videos -> one LeRobot v3 dataset",
+                     description="Extract container cylinders (RGB-D demo folders) and hand keypoints "
+                     "(every input) and write a LeRobot v3 dataset through lerobot's LeRobotDataset, one "
+                     "episode per input.  Features and alignment: lfd/datasets/features.py and "
+                     "datasets/README.md.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    b.add_argument("demos", nargs="+", type=Path, help="demo folders (rgb.mp4 + depth/ + camera.json) or videos")
+    b.add_argument("--out", required=True, type=Path, help="dataset root to create")
+    b.add_argument("--repo-id", required=True, help="dataset name, e.g. lfd/pour")
+    b.add_argument("--task", default=None, help="task text (default: each demo's meta.json task)")
+    b.add_argument("--workers", type=int, default=1, help="extraction processes (the result does not depend on it)")
+    b.add_argument("--resume", action="store_true", help="reuse episodes extracted by an interrupted build")
+    b.add_argument("--no-hands", action="store_true", help="skip MediaPipe hand keypoints")
+    b.add_argument("--hand-model", default=None, help="HandLandmarker .task file (default: lfd cache)")
+    b.add_argument("--min-valid-share", type=float, default=0.8,
+                   help="flag episodes whose valid-frame share is below this")
+    b.set_defaults(func=run_build)
+
+    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
+    i.add_argument("root", type=Path)
+    i.add_argument("--json", action="store_true", help="machine-readable output")
+    i.set_defaults(func=run_info)
+
+    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
+    v.add_argument("root", type=Path)
+    v.set_defaults(func=run_validate)
+
+
+def run_build(args) -> int:
+    from lfd.datasets.build import build_dataset
+    from lfd.datasets.extract import ExtractOptions
+
+    if not 0.0 <= args.min_valid_share <= 1.0:
+        raise LfdUserError(f"--min-valid-share {args.min_valid_share}: must be in [0, 1]")
+    opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model, min_valid_share=args.min_valid_share)
+    s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
+                      resume=args.resume, opts=opts)
+    print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames")
+    for r in s["report"]:
+        flag = "  FLAGGED" if r.get("flagged") else ""
+        valid = r.get("source_valid_share")
+        hands = r.get("hands_found_share")
+        print(f"  episode {r['episode_index']}: {r['frames']} frames"
+              + (f", source valid {valid:.0%}" if valid is not None else "")
+              + (f", hands in {hands:.0%}" if hands is not None else "") + flag)
+    if s["flagged"]:
+        print(f"flagged (below --min-valid-share): episodes {s['flagged']} (kept; see meta/lfd_quality.json)")
+    return 0
+
+
+def run_info(args) -> int:
+    from lfd.datasets.inspect import dataset_info
+
+    info = dataset_info(args.root)
+    if args.json:
+        print(json.dumps(info, indent=1, default=str))
+        return 0
+    print(f"{info['root']} ({info['repo_id']}): {info['episodes']} episodes, {info['frames']} frames at {info['fps']} fps")
+    for k, v in info["features"].items():
+        print(f"  {k:28s} {v['dtype']:8s} {tuple(v['shape'])}")
+    print(f"  calibration: {'meta/lfd_calibration.json' if info['calibration'] else 'missing'}")
+    print(f"  flagged episodes: {info['flagged_episodes'] or 'none'}")
+    return 0
+
+
+def run_validate(args) -> int:
+    from lfd.datasets.inspect import validate_dataset
+
+    problems = validate_dataset(args.root)
+    for p in problems:
+        print(f"  problem: {p}")
+    print(f"{args.root}: {'valid' if not problems else f'{len(problems)} problem(s)'}")
+    return 0 if not problems else 1

@@ -1,0 +1,162 @@
+"""`lfd dataset build`: demo folders and videos -> one LeRobot v3 dataset, one episode per input.
+
+    from lfd.datasets.build import build_dataset
+    build_dataset(["demos/s0", "demos/s1"], "datasets/pour", repo_id="lfd/pour", workers=2)
+
+Two stages.  Extraction (perception, hands) runs per episode, in `workers` processes, and caches
+each episode's arrays in `<ROOT>.lfd-build/` as it finishes.  Writing goes through lerobot's own
+`LeRobotDataset` (create, add_frame, save_episode, finalize) in input order into
+`.<ROOT>.partial/`, which is renamed to ROOT only when complete: the result does not depend on the
+number of workers, and `--resume` after an interruption (kill -9 included) reuses the cached
+episodes and writes the same dataset as an uninterrupted build.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from lfd import constants as C
+from lfd.datasets.calibration import write_dataset_calibration
+from lfd.datasets.extract import EpisodeData, ExtractOptions, extract_episode
+from lfd.datasets.features import build_features
+from lfd.datasets.sources import Source, open_source
+from lfd.errors import LfdUserError
+
+BUILD_FILE = "meta/lfd_build.json"
+
+
+def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
+    return {"repo_id": repo_id, "task": task, "inputs": [str(s.path.resolve()) for s in sources],
+            "options": asdict(opts), "format": 1}
+
+
+def _check_sources(sources: list[Source]) -> None:
+    first = sources[0]
+    for s in sources[1:]:
+        if s.kind != first.kind:
+            raise LfdUserError(f"{s.path}: is a {s.kind} but {first.path} is a {first.kind}; "
+                               "build demo folders and plain videos into separate datasets")
+        if (s.width, s.height) != (first.width, first.height) or s.fps != first.fps:
+            raise LfdUserError(f"{s.path}: {s.width}x{s.height}@{s.fps:g} differs from {first.path} "
+                               f"({first.width}x{first.height}@{first.fps:g}); one dataset has one camera format")
+
+
+def _check_out(out: Path, plan: dict) -> bool:
+    """True when `out` already holds this very build."""
+    if not out.exists() or (out.is_dir() and not any(out.iterdir())):
+        return False
+    manifest = out / BUILD_FILE
+    if manifest.is_file() and json.loads(manifest.read_text()).get("plan") == plan:
+        return True
+    raise LfdUserError(f"{out}: already holds a different dataset (or other files); choose a new --out or delete it")
+
+
+def _cache(out: Path, plan: dict, resume: bool) -> Path:
+    cache = out.parent / f"{out.name}.lfd-build"
+    plan_file = cache / "plan.json"
+    if cache.exists() and not (resume and plan_file.is_file() and json.loads(plan_file.read_text()) == plan):
+        shutil.rmtree(cache)
+    cache.mkdir(parents=True, exist_ok=True)
+    plan_file.write_text(json.dumps(plan, indent=1))
+    return cache
+
+
+def _extract_to(args: tuple[str, str, ExtractOptions]) -> str:
+    path, dest, opts = args
+    extract_episode(path, opts).save(Path(dest))
+    return dest
+
+
+def _extract_all(sources, cache: Path, opts: ExtractOptions, workers: int, progress: bool) -> list[Path]:
+    from tqdm import tqdm
+
+    files = [cache / f"episode_{i:06d}.npz" for i in range(len(sources))]
+    todo = [(str(s.path), str(f), opts) for s, f in zip(sources, files) if not f.exists()]
+    frames = {str(s.path): s.n_frames for s in sources}
+    bar = tqdm(total=sum(frames[t[0]] for t in todo), unit="frame", desc="extract", disable=not progress)
+    if workers <= 1:
+        for job in todo:
+            _extract_to(job)
+            bar.update(frames[job[0]])
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for job, _ in zip(todo, pool.map(_extract_to, todo)):
+                bar.update(frames[job[0]])
+    bar.close()
+    return files
+
+
+def episode_hash(ep: EpisodeData) -> str:
+    h = hashlib.sha256()
+    for arr in (ep.state, ep.action, ep.hands):
+        if arr is not None:
+            h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()[:16]
+
+
+def _write(sources, files, tmp: Path, plan: dict, progress: bool) -> list[dict]:
+    from lerobot.configs.video import DepthEncoderConfig
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from tqdm import tqdm
+
+    first = sources[0]
+    feats = build_features(first.width, first.height, first.has_depth)
+    ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
+                               use_videos=True, streaming_encoding=True,
+                               depth_encoder=DepthEncoderConfig(depth_min=0.05, depth_max=4.0))
+    report = []
+    bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
+    for idx, (src, f) in enumerate(zip(sources, files)):
+        ep = EpisodeData.load(f)
+        task = plan["task"] or src.task or "demonstration"
+        for i, (rgb, depth) in enumerate(src.frames()):
+            frame = {C.OBS_IMAGE: rgb, C.OBS_HANDS: ep.hands[i], "task": task}
+            if src.has_depth:
+                frame[C.OBS_DEPTH] = np.nan_to_num(depth, nan=0.0)[..., None]
+                frame[C.OBS_STATE], frame[C.ACTION] = ep.state[i], ep.action[i]
+            ds.add_frame(frame)
+            bar.update()
+        ds.save_episode()
+        report.append({"episode_index": idx, "source": str(src.path), "task": task,
+                       "hash": episode_hash(ep), **ep.quality})
+    bar.close()
+    ds.finalize()
+    return report
+
+
+def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
+                  workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
+                  progress: bool = True) -> dict:
+    """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json."""
+    if not demos:
+        raise LfdUserError("no inputs; pass demo folders or videos")
+    if workers < 1:
+        raise LfdUserError(f"--workers {workers}: must be >= 1")
+    out, opts = Path(out), opts or ExtractOptions()
+    sources = [open_source(d) for d in demos]
+    _check_sources(sources)
+    plan = _plan(sources, repo_id, task, opts)
+    if _check_out(out, plan):
+        return json.loads((out / BUILD_FILE).read_text())
+    cache = _cache(out, plan, resume)
+    files = _extract_all(sources, cache, opts, workers, progress)
+    tmp = out.parent / f".{out.name}.partial"
+    shutil.rmtree(tmp, ignore_errors=True)
+    report = _write(sources, files, tmp, plan, progress)
+    write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
+    summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
+               "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report}
+    (tmp / C.QC_FILE).write_text(json.dumps(report, indent=1) + "\n")
+    (tmp / BUILD_FILE).write_text(json.dumps(summary, indent=1) + "\n")
+    if out.exists():
+        out.rmdir()  # empty: checked by _check_out
+    tmp.rename(out)
+    shutil.rmtree(cache, ignore_errors=True)
+    return summary

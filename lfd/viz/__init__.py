@@ -1,0 +1,1 @@
+"""Rerun logging: dataset episodes and evaluation trials as .rrd recordings."""

@@ -1,0 +1,130 @@
+"""Log one episode of an lfd LeRobot dataset to rerun, on a `frame` timeline.
+
+    lfd viz datasets/pour --episode 0 --save ep0.rrd
+    rerun ep0.rrd
+
+Entities: `world/camera` (pinhole + pose from the dataset calibration) with `image`, `depth` and
+`hands` (21 keypoints, skeleton, grasp arrow per hand); `world/points/{source,target}` (depth
+pixels within each cylinder, back-projected to the world frame); `world/cylinders/{source,target}`;
+`state/<name>` and `action/<name>` as time series.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from lfd import constants as C
+
+HAND_EDGES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11),
+              (11, 12), (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (17, 18), (18, 19), (19, 20), (0, 17))
+ROLE_COLOURS = {"source": (230, 60, 60), "target": (60, 110, 230)}
+
+
+def _quat_z_to(axis: np.ndarray) -> np.ndarray:
+    """Quaternion (x, y, z, w) rotating +z onto `axis` (rerun cylinders stand along +z)."""
+    z = np.array([0.0, 0.0, 1.0])
+    a = axis / (np.linalg.norm(axis) + 1e-12)
+    v, w = np.cross(z, a), 1.0 + float(z @ a)
+    if w < 1e-9:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    q = np.array([*v, w])
+    return q / np.linalg.norm(q)
+
+
+def _log_cylinders(rr, state: np.ndarray) -> dict[str, np.ndarray]:
+    cyls = {}
+    n = len(C.CYLINDER_FIELDS)
+    for k, role in enumerate(C.CONTAINER_ROLES):
+        c = state[k * n:(k + 1) * n]
+        centre, axis, radius, height, valid = c[:3], c[3:6], c[6], c[7], c[8]
+        path = f"world/cylinders/{role}"
+        if valid < 0.5:
+            rr.log(path, rr.Clear(recursive=False))
+            continue
+        cyls[role] = c
+        rr.log(path, rr.Cylinders3D(lengths=[height], radii=[radius], centers=[centre],
+                                    quaternions=[_quat_z_to(axis)], colors=[ROLE_COLOURS[role]],
+                                    fill_mode="wireframe", labels=[role]))
+    return cyls
+
+
+def _points_in_cylinders(rr, depth_m: np.ndarray, K: np.ndarray, T: np.ndarray, cyls: dict) -> None:
+    h, w = depth_m.shape
+    v, u = np.mgrid[0:h:2, 0:w:2]
+    z = depth_m[::2, ::2]
+    ok = np.isfinite(z) & (z > 0)
+    pc = np.stack([(u[ok] - K[0, 2]) * z[ok] / K[0, 0], (v[ok] - K[1, 2]) * z[ok] / K[1, 1], z[ok]], -1)
+    pw = pc @ T[:3, :3].T + T[:3, 3]
+    for role in C.CONTAINER_ROLES:
+        if role not in cyls:
+            rr.log(f"world/points/{role}", rr.Clear(recursive=False))
+            continue
+        c = cyls[role]
+        d = pw - c[:3]
+        along = d @ c[3:6]
+        radial = np.linalg.norm(d - np.outer(along, c[3:6]), axis=1)
+        sel = (np.abs(along) <= c[7] / 2 + 0.01) & (radial <= c[6] * 1.3 + 0.01)
+        rr.log(f"world/points/{role}", rr.Points3D(pw[sel], colors=[ROLE_COLOURS[role]], radii=0.002))
+
+
+def _log_hands(rr, hands: np.ndarray) -> None:
+    n = len(C.HAND_FIELDS)
+    for s in range(C.NUM_HANDS):
+        row = hands[s * n:(s + 1) * n]
+        base = f"world/camera/image/hands/{s}"
+        if row[0] < 0.5:
+            rr.log(base, rr.Clear(recursive=True))
+            continue
+        kp = row[5:].reshape(21, 2)
+        X, Y, M, A = row[1:5]
+        rr.log(f"{base}/keypoints", rr.Points2D(kp, radii=3.0, colors=[(40, 220, 90)]))
+        rr.log(f"{base}/skeleton", rr.LineStrips2D([kp[list(e)] for e in HAND_EDGES], colors=[(240, 240, 240)]))
+        vec = M * np.array([np.cos(A), np.sin(A)])
+        rr.log(f"{base}/grasp", rr.Arrows2D(origins=[[X - vec[0] / 2, Y - vec[1] / 2]], vectors=[vec],
+                                            colors=[(255, 200, 0)], labels=["grasp"]))
+
+
+def log_episode(root: str | Path, episode: int, save: str | Path | None = None, spawn: bool = False) -> int:
+    """Log `episode` of the dataset at `root`; returns the number of frames logged."""
+    import rerun as rr
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from lfd.datasets.calibration import read_dataset_calibration
+    from lfd.datasets.inspect import _load
+
+    ds = _load(Path(root))
+    if not 0 <= episode < ds.meta.total_episodes:
+        from lfd.errors import LfdUserError
+
+        raise LfdUserError(f"{root}: --episode {episode} out of range; the dataset has {ds.meta.total_episodes}")
+    ds = LeRobotDataset(ds.repo_id, root=root, episodes=[episode], video_backend="pyav")
+    cal = read_dataset_calibration(root, episode).get(C.CAMERA_NAME)
+    rr.init(f"lfd/{Path(root).name}/episode_{episode}", spawn=spawn)
+    if save:
+        rr.save(str(save))
+    rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    if cal is not None:
+        T = cal.world_from_camera
+        rr.log("world/camera", rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=True)
+        rr.log("world/camera/image", rr.Pinhole(image_from_camera=cal.K, width=cal.width, height=cal.height,
+                                                camera_xyz=rr.ViewCoordinates.RDF), static=True)
+    feats = ds.meta.features
+    names = {k: feats[k]["names"] for k in (C.OBS_STATE, C.ACTION) if k in feats}
+    for i in range(len(ds)):
+        item = ds[i]
+        rr.set_time("frame", sequence=int(item["frame_index"]))
+        rgb = (item[C.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+        rr.log("world/camera/image", rr.Image(rgb))
+        _log_hands(rr, item[C.OBS_HANDS].numpy())
+        for key, labels in names.items():
+            for name, val in zip(labels, item[key].numpy()):
+                rr.log(f"{key.split('.')[-1]}/{name}", rr.Scalars(float(val)))
+        if C.OBS_DEPTH in item and cal is not None:
+            depth_m = item[C.OBS_DEPTH][0].numpy() / 1000.0  # lerobot returns depth in millimetres
+            rr.log("world/camera/image/depth", rr.DepthImage(depth_m, meter=1.0))
+            cyls = _log_cylinders(rr, item[C.OBS_STATE].numpy())
+            _points_in_cylinders(rr, depth_m, cal.K, cal.world_from_camera, cyls)
+    rr.disconnect() if save else None
+    return len(ds)

@@ -1,0 +1,165 @@
+"""One frame's containers: component -> clean 3D points -> surface and enclosing cylinders.
+
+Per component (from `components.py`): colour outliers (material of another colour) are dropped;
+masked depth is back-projected (seed §4.5, invalid depth out); components covering less than
+`min_area_m2` (balls) are dropped; the outline is checked for occlusion (nearer surfaces just
+outside it) and for the image border; then both cylinders are fitted in the camera frame and
+moved to the world frame.  Problems give `valid=False` and a `reason`, never an exception.
+
+    from lfd.perception.containers import observe_frame
+    obs = observe_frame(frame, labels, camera, cfg, table)     # list[ContainerObservation]
+    [(o.valid, o.reason, o.surface and o.surface.radius) for o in obs]
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import cv2
+import numpy as np
+
+from lfd.geometry.camera import backproject, depth_normals, transform_directions, transform_points
+from lfd.geometry.cylinder import (
+    Cylinder,
+    DegeneratePointsError,
+    fit_enclosing_cylinder,
+    fit_surface_cylinder,
+)
+from lfd.geometry.plane import Plane
+from lfd.perception.components import Component
+from lfd.perception.config import PerceptionConfig
+from lfd.perception.frames import CameraModel, Frame
+
+
+@dataclass
+class ContainerObservation:
+    frame: int
+    bbox: tuple[int, int, int, int]        # x, y, w, h pixels
+    area_px: int
+    n_points: int
+    centroid: np.ndarray                   # (3,) mean of the points, world (or camera) frame
+    surface: Cylinder | None = None        # world (or camera) frame
+    enclosing: Cylinder | None = None
+    occluded_share: float = 0.0            # share of the outline behind nearer surfaces
+    valid: bool = False
+    reason: str = ""
+
+
+def color_inliers(rgb: np.ndarray, mask: np.ndarray, max_distance: float) -> np.ndarray:
+    """Mask pixels whose Lab chroma (a, b) lies within `max_distance` of the mask's median: a
+    container is one colour under shading (L varies, a and b little); material is another."""
+    if max_distance <= 0 or not mask.any():
+        return mask
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)[..., 1:].astype(np.float32)   # (h, w, 2)
+    ab = lab[mask]
+    med = np.median(ab, axis=0)
+    keep = np.zeros_like(mask)
+    keep[mask] = ((ab - med) ** 2).sum(1) <= max_distance ** 2
+    return keep
+
+
+def occluded_share(depth: np.ndarray, mask: np.ndarray, jump: float, ring_px: int = 2) -> float:
+    """Share of the pixels just outside `mask` whose depth is nearer than the mask's own nearby
+    depth by more than `jump` metres: something in front covers part of the object."""
+    m8 = mask.astype(np.uint8)
+    kernel = np.ones((2 * ring_px + 1, 2 * ring_px + 1), np.uint8)
+    ring = cv2.dilate(m8, kernel).astype(bool) & ~mask
+    if not ring.any():
+        return 0.0
+    own = np.where(mask, depth, np.float32(np.inf)).astype(np.float32)
+    nearest_own = cv2.erode(own, kernel)             # min depth of the object around each pixel
+    z = depth[ring]
+    front = (z > 0) & (z < nearest_own[ring] - jump)
+    return float(front.mean())
+
+
+def _subsample(n: int, k: int) -> np.ndarray:
+    """k evenly spread indices of n (all if n <= k): deterministic, keeps spatial coverage."""
+    return np.arange(n) if n <= k else np.linspace(0, n - 1, k).round().astype(int)
+
+
+def snap_base_to_table(cyl: Cylinder, table: Plane, snap: float, max_tilt_deg: float = 25.0) -> Cylinder:
+    """Extend a standing cylinder's lower end down to the table when it ends within `snap`
+    metres above it (the segmenter cuts the bottom `min_height` off)."""
+    up = table.normal
+    cos_t = float(cyl.axis @ up)
+    if abs(cos_t) < np.cos(np.radians(max_tilt_deg)):
+        return cyl
+    a = cyl.axis if cos_t > 0 else -cyl.axis
+    bottom = cyl.center - a * cyl.height / 2
+    gap = float(table.distance(bottom[None])[0])
+    if not 0 < gap <= snap:
+        return cyl
+    extra = gap / abs(cos_t)                      # along the axis, down to the plane
+    new_h = cyl.height + extra
+    center = cyl.center - a * extra / 2
+    radius = cyl.radius - np.sign(cos_t) * cyl.taper * extra / 2   # mid radius moves with the centre
+    return replace(cyl, center=center, height=new_h, radius=float(radius))
+
+
+def _fits(points: np.ndarray, normals: np.ndarray, cfg) -> tuple[Cylinder, Cylinder]:
+    f = cfg.fit
+    sub = _subsample(len(points), f.max_points)
+    surface = fit_surface_cylinder(points[sub], normals[sub], min_scale=f.min_scale,
+                                   max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
+    enclosing = fit_enclosing_cylinder(points[_subsample(len(points), f.max_points_enclosing)],
+                                       axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
+    return surface, enclosing
+
+
+def observe_component(frame: Frame, comp: Component, camera: CameraModel, cfg: PerceptionConfig,
+                      table: Plane | None) -> ContainerObservation | None:
+    """The observation of one component, or None when it is too small to be a container."""
+    H, W = frame.depth.shape
+    f, c = cfg.fit, cfg.components
+    m = f.normal_step + 2                         # margin for the normal stencil and the ring
+    x, y, w, h = comp.bbox
+    x0, y0, x1, y1 = max(x - m, 0), max(y - m, 0), min(x + w + m, W), min(y + h + m, H)
+    mask = np.zeros((y1 - y0, x1 - x0), bool)
+    mask[y - y0:y - y0 + h, x - x0:x - x0 + w] = comp.mask
+    depth = frame.depth[y0:y1, x0:x1]
+    keep = color_inliers(frame.rgb[y0:y1, x0:x1], mask, c.max_color_distance)
+    pts, (v, u) = backproject(depth, camera.K, keep, f.depth_min, f.depth_max, offset=(y0, x0))
+    area_m2 = float(np.sum((pts[:, 2] ** 2) / (camera.K[0, 0] * camera.K[1, 1])))  # pixel footprint z^2/f^2
+    if area_m2 < c.min_area_m2:
+        return None
+    T = camera.world_from_camera
+    centroid = pts.mean(axis=0) if len(pts) else np.full(3, np.nan)
+    obs = ContainerObservation(frame.index, comp.bbox, comp.area, len(pts),
+                               transform_points(T, centroid[None])[0] if T is not None else centroid)
+    obs.occluded_share = occluded_share(depth, mask, c.depth_edge)
+    if x == 0 or y == 0 or x + w == W or y + h == H:
+        obs.reason = "touches the image border (partly out of view)"
+    elif obs.occluded_share > f.max_occluded_boundary:
+        obs.reason = f"occluded ({obs.occluded_share:.0%} of the outline is behind nearer surfaces)"
+    elif len(pts) < f.min_points:
+        obs.reason = f"too few valid depth points ({len(pts)} < {f.min_points})"
+    if obs.reason:
+        return obs
+    normals = depth_normals(depth, camera.K, f.normal_step, c.depth_edge, offset=(y0, x0))[v - y0, u - x0]
+    try:
+        surface, enclosing = _fits(pts, normals, cfg)
+    except DegeneratePointsError as exc:
+        obs.reason = f"no cylinder: {exc}"
+        return obs
+    if table is not None:
+        surface = snap_base_to_table(surface, table, cfg.segmenter.depth.min_height + f.snap_margin)
+    if T is not None:
+        surface, enclosing = surface.transformed(T), enclosing.transformed(T)
+    obs.surface, obs.enclosing, obs.valid, obs.reason = surface, enclosing, True, "ok"
+    return obs
+
+
+def observe_frame(frame: Frame, components: list[Component], camera: CameraModel, cfg: PerceptionConfig,
+                  table: Plane | None) -> list[ContainerObservation]:
+    out = []
+    for comp in components:
+        obs = observe_component(frame, comp, camera, cfg, table)
+        if obs is not None:
+            out.append(obs)
+    return out
+
+
+def world_direction(camera: CameraModel, d: np.ndarray) -> np.ndarray:
+    T = camera.world_from_camera
+    return d if T is None else transform_directions(T, d)

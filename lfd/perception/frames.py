@@ -1,0 +1,146 @@
+"""RGB-D frames and the demo folder's camera: reading `camera.json`, `rgb.mp4` and `depth/*.png`.
+
+The demo folder format is documented in datasets/README.md.  Errors name the file and the fix
+(`LfdUserError`, exit status 2 from the CLI).  RGB is decoded with PyAV, depth PNGs are read
+with `cv2.IMREAD_UNCHANGED` (uint16, metres = value * depth_scale, 0 = invalid).
+
+    from lfd.perception.frames import read_camera, iter_frames
+    cam = read_camera("demos/seed3")
+    for frame in iter_frames("demos/seed3", cam):
+        print(frame.index, frame.rgb.shape, frame.depth.dtype)   # (480, 640, 3) float32 metres
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lfd import constants as C
+from lfd.errors import LfdUserError
+from lfd.geometry.camera import check_intrinsics, check_rigid
+
+
+@dataclass(frozen=True)
+class CameraModel:
+    K: np.ndarray                         # (3, 3) OpenCV intrinsics, pixel centres at integers
+    width: int
+    height: int
+    fps: float
+    depth_scale: float                    # metres per depth unit
+    world_from_camera: np.ndarray | None  # (4, 4), camera frame in OpenCV convention; None: unknown
+    depth_max: float = np.inf             # metres; farther depth is invalid
+
+    @property
+    def up_in_camera(self) -> np.ndarray | None:
+        """World +z (up) expressed in the camera frame, if the extrinsics are known."""
+        if self.world_from_camera is None:
+            return None
+        return self.world_from_camera[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+
+
+@dataclass
+class Frame:
+    index: int
+    rgb: np.ndarray     # (H, W, 3) uint8, RGB order
+    depth: np.ndarray   # (H, W) float32 metres, 0 = invalid
+
+
+def camera_from_dict(d: dict, where: str = "camera") -> CameraModel:
+    try:
+        K = check_intrinsics(np.asarray(d["K"], dtype=np.float64))
+        width, height, fps = int(d["width"]), int(d["height"]), float(d["fps"])
+        scale = float(d.get("depth_scale", C.DEFAULT_DEPTH_SCALE))
+        T = d.get("world_from_camera")
+        T = None if T is None else check_rigid(np.asarray(T, dtype=np.float64), "world_from_camera")
+        depth_max = float(d.get("depth_max", np.inf))
+    except KeyError as exc:
+        raise LfdUserError(f"{where}: missing field {exc}; see datasets/README.md for camera.json") from None
+    except (TypeError, ValueError) as exc:
+        raise LfdUserError(f"{where}: {exc}; see datasets/README.md for camera.json") from None
+    if width <= 0 or height <= 0 or fps <= 0 or scale <= 0:
+        raise LfdUserError(f"{where}: width, height, fps and depth_scale must be positive")
+    return CameraModel(K, width, height, fps, scale, T, depth_max)
+
+
+def read_camera(demo_dir: str | Path) -> CameraModel:
+    path = Path(demo_dir) / C.DEMO_CAMERA
+    if not path.is_file():
+        raise LfdUserError(f"{path}: not found; a demo folder needs camera.json (see datasets/README.md)")
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise LfdUserError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    return camera_from_dict(data, str(path))
+
+
+def read_meta(demo_dir: str | Path) -> dict:
+    path = Path(demo_dir) / C.DEMO_META
+    if not path.is_file():
+        return {}
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise LfdUserError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+
+
+def depth_paths(demo_dir: str | Path) -> list[Path]:
+    d = Path(demo_dir) / C.DEMO_DEPTH_DIR
+    if not d.is_dir():
+        raise LfdUserError(f"{d}: not found; a demo folder needs depth/000000.png ... (uint16 PNG)")
+    paths = sorted(d.glob("*.png"))
+    if not paths:
+        raise LfdUserError(f"{d}: holds no .png depth frames")
+    return paths
+
+
+def read_depth(path: Path, camera: CameraModel) -> np.ndarray:
+    import cv2
+
+    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if raw is None:
+        raise LfdUserError(f"{path}: not a readable PNG; depth frames are uint16 PNGs")
+    if raw.dtype != np.uint16 or raw.ndim != 2:
+        raise LfdUserError(f"{path}: depth must be a single-channel uint16 PNG, got {raw.dtype} "
+                           f"with shape {raw.shape}")
+    depth = raw.astype(np.float32) * np.float32(camera.depth_scale)
+    depth[depth > camera.depth_max] = 0.0
+    return depth
+
+
+def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
+    import av
+
+    path = Path(demo_dir) / C.DEMO_RGB
+    if not path.is_file():
+        raise LfdUserError(f"{path}: not found; a demo folder needs rgb.mp4 (H.264)")
+    try:
+        container = av.open(str(path))
+    except av.FFmpegError as exc:
+        raise LfdUserError(f"{path}: cannot open the video ({exc})") from None
+    with container:
+        for frame in container.decode(video=0):
+            yield frame.to_ndarray(format="rgb24")
+
+
+def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
+                ) -> Iterator[Frame]:
+    """RGB-D frames of a demo folder in order; stops at the shorter of video and depth files
+    (a length mismatch is an error naming both)."""
+    camera = camera or read_camera(demo_dir)
+    paths = depth_paths(demo_dir)
+    n = 0
+    for i, rgb in enumerate(iter_rgb(demo_dir)):
+        if limit is not None and i >= limit:
+            return
+        if i >= len(paths):
+            raise LfdUserError(f"{Path(demo_dir) / C.DEMO_RGB}: has more frames than "
+                               f"{Path(demo_dir) / C.DEMO_DEPTH_DIR} ({len(paths)} PNGs); re-record the demo")
+        yield Frame(i, rgb, read_depth(paths[i], camera))
+        n += 1
+    if n < len(paths) and (limit is None or n < limit):
+        raise LfdUserError(f"{Path(demo_dir) / C.DEMO_RGB}: has {n} frames but "
+                           f"{Path(demo_dir) / C.DEMO_DEPTH_DIR} has {len(paths)} PNGs; re-record the demo")

@@ -22,3 +22,12 @@ def real_data(sub: str) -> Path:
     if not path.exists():
         pytest.skip(f"real data {path} not present (it lives beside the checkout, not in the repo)")
     return path
+
+
+def venv_tool(name: str) -> str:
+    """A console script installed beside the running Python (the venv may not be on PATH)."""
+    import shutil
+    import sys
+
+    path = Path(sys.executable).parent / name
+    return str(path) if path.exists() else (shutil.which(name) or name)

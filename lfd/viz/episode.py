@@ -86,6 +86,20 @@ def _log_hands(rr, hands: np.ndarray) -> None:
                                             colors=[(255, 200, 0)], labels=["grasp"]))
 
 
+CHUNK = 32  # frames decoded per call: one forward pass through the video instead of a seek per frame
+
+
+def _decode(ds, episode: int, timestamps: np.ndarray, depth: bool) -> dict:
+    """Frames of the episode's videos at `timestamps` (seconds from the episode start).
+
+    Uses lerobot's own decoder and depth de-quantisation (DatasetReader._query_videos, lerobot
+    0.6.1) so the frames are exactly what training sees.
+    """
+    keys = [C.OBS_IMAGE] + ([C.OBS_DEPTH] if depth else [])
+    out = ds.reader._query_videos({k: [float(t) for t in timestamps] for k in keys}, episode)
+    return {k: (v if v.ndim == 4 else v[None]) for k, v in out.items()}
+
+
 def log_episode(root: str | Path, episode: int, save: str | Path | None = None, spawn: bool = False) -> int:
     """Log `episode` of the dataset at `root`; returns the number of frames logged."""
     import rerun as rr
@@ -112,19 +126,25 @@ def log_episode(root: str | Path, episode: int, save: str | Path | None = None, 
                                                 camera_xyz=rr.ViewCoordinates.RDF), static=True)
     feats = ds.meta.features
     names = {k: feats[k]["names"] for k in (C.OBS_STATE, C.ACTION) if k in feats}
-    for i in range(len(ds)):
-        item = ds[i]
-        rr.set_time("frame", sequence=int(item["frame_index"]))
-        rgb = (item[C.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
-        rr.log("world/camera/image", rr.Image(rgb))
-        _log_hands(rr, item[C.OBS_HANDS].numpy())
-        for key, labels in names.items():
-            for name, val in zip(labels, item[key].numpy()):
-                rr.log(f"{key.split('.')[-1]}/{name}", rr.Scalars(float(val)))
-        if C.OBS_DEPTH in item and cal is not None:
-            depth_m = item[C.OBS_DEPTH][0].numpy() / 1000.0  # lerobot returns depth in millimetres
-            rr.log("world/camera/image/depth", rr.DepthImage(depth_m, meter=1.0))
-            cyls = _log_cylinders(rr, item[C.OBS_STATE].numpy())
-            _points_in_cylinders(rr, depth_m, cal.K, cal.world_from_camera, cyls)
-    rr.disconnect() if save else None
+    table = ds.hf_dataset.with_format("numpy")
+    cols = {k: np.asarray(table[k][:]) for k in ("frame_index", "timestamp", C.OBS_HANDS, *names)}
+    has_depth = C.OBS_DEPTH in feats and cal is not None
+    for start in range(0, len(ds), CHUNK):
+        video = _decode(ds, episode, cols["timestamp"][start:start + CHUNK].ravel(), has_depth)
+        for j in range(len(video[C.OBS_IMAGE])):
+            i = start + j
+            rr.set_time("frame", sequence=int(cols["frame_index"][i]))
+            rgb = (video[C.OBS_IMAGE][j].permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+            rr.log("world/camera/image", rr.Image(rgb).compress(jpeg_quality=90))  # 20x smaller .rrd
+            _log_hands(rr, cols[C.OBS_HANDS][i])
+            for key, labels in names.items():
+                for name, val in zip(labels, cols[key][i]):
+                    rr.log(f"{key.split('.')[-1]}/{name}", rr.Scalars(float(val)))
+            if has_depth:
+                depth_m = video[C.OBS_DEPTH][j][0].numpy() / 1000.0  # lerobot returns millimetres
+                rr.log("world/camera/image/depth", rr.DepthImage(depth_m, meter=1.0))
+                cyls = _log_cylinders(rr, cols[C.OBS_STATE][i])
+                _points_in_cylinders(rr, depth_m, cal.K, cal.world_from_camera, cyls)
+    if save:
+        rr.disconnect()
     return len(ds)

@@ -1,0 +1,36 @@
+"""Small real inputs for dataset tests, made once per session."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.conftest import real_data
+
+
+@pytest.fixture(scope="session")
+def short_video(tmp_path_factory):
+    """The first 20 frames of the real hand video, re-encoded at 640x360 (H.264)."""
+    import av
+
+    src = real_data("hand_video") / "human_hand_video.mp4"
+    out = tmp_path_factory.mktemp("video") / "hand20.mp4"
+    with av.open(str(src)) as inp, av.open(str(out), "w") as dst:
+        stream = dst.add_stream("libx264", rate=30)
+        stream.width, stream.height, stream.pix_fmt = 640, 360, "yuv420p"
+        for i, frame in enumerate(inp.decode(video=0)):
+            if i == 20:
+                break
+            for packet in stream.encode(frame.reformat(width=640, height=360, format="yuv420p")):
+                dst.mux(packet)
+        for packet in stream.encode():
+            dst.mux(packet)
+    return out
+
+
+@pytest.fixture(scope="session")
+def sim_demo(tmp_path_factory):
+    from lfd.sim.record import record_demo
+
+    out = tmp_path_factory.mktemp("simdemo") / "seed1"
+    record_demo(out, seed=1, duration=1.0)
+    return out

@@ -1,0 +1,52 @@
+"""Plain videos (RGB only) become LeRobot datasets with hand features, loadable by lerobot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+from lfd import constants as C
+from lfd.datasets.build import build_dataset
+from lfd.datasets.extract import ExtractOptions, extract_episode
+from lfd.datasets.inspect import validate_dataset
+from tests.conftest import real_data, venv_tool
+
+
+def _column(ds, key):
+    return np.asarray(ds.hf_dataset.with_format("numpy")[key][:])
+
+
+def test_short_video_values_equal_extraction(short_video, tmp_path):
+    out = tmp_path / "ds"
+    build_dataset([short_video], out, "t/hand20", task="open the hand", progress=False)
+    ds = LeRobotDataset("t/hand20", root=out, video_backend="pyav")
+    assert len(ds) == 20 and ds.meta.total_episodes == 1
+    np.testing.assert_allclose(_column(ds, "timestamp").ravel(), _column(ds, "frame_index").ravel() / ds.fps, atol=1e-6)
+    expected = extract_episode(short_video, ExtractOptions()).hands
+    np.testing.assert_array_equal(np.stack(_column(ds, C.OBS_HANDS)), expected)
+    assert expected[:, 0].mean() > 0.9  # a hand in (nearly) every frame of this clip
+    item = ds[5]
+    assert item[C.OBS_IMAGE].shape == (3, 360, 640) and item["task"] == "open the hand"
+    assert C.OBS_STATE not in ds.meta.features  # no depth: no container state
+    assert validate_dataset(out) == []
+
+
+@pytest.mark.slow
+def test_real_hand_video_and_its_rerun_file(tmp_path):
+    import subprocess
+
+    from rerun.chunk import RrdReader
+
+    from lfd.viz.episode import log_episode
+
+    video = real_data("hand_video") / "human_hand_video.mp4"
+    out = tmp_path / "ds"
+    s = build_dataset([video], out, "t/hand", progress=False)
+    assert s["frames"] == 621 and s["report"][0]["hands_found_share"] >= 0.95
+    rrd = tmp_path / "ep0.rrd"
+    assert log_episode(out, 0, save=rrd) == 621
+    rerun = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert rerun.returncode == 0, rerun.stderr
+    entities = {str(c.entity_path) for c in RrdReader(rrd).stream().to_chunks()}
+    assert {"/world/camera/image", "/world/camera/image/hands/0/keypoints", "/world/camera/image/hands/0/grasp"} <= entities

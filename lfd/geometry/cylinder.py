@@ -180,6 +180,17 @@ def _finish(mean: np.ndarray, XT: np.ndarray, axis: np.ndarray, point: np.ndarra
     return Cylinder(axis, mean + center, float(r_mid), hi - lo, rms, method, XT.shape[1], frac, float(taper))
 
 
+def with_extent_of(cyl: Cylinder, points: np.ndarray, extent_bin: float = 0.005) -> Cylinder:
+    """The same axis line and wall, with centre and height set by the dense extent of `points`
+    along the axis (`dense_extent`): e.g. a bottle's body gives the wall, all its points the
+    height.  A taper keeps the wall: the mid radius moves with the centre."""
+    s = cyl.axial_coordinate(points)
+    lo, hi = dense_extent(s, extent_bin) if extent_bin > 0 else (float(s.min()), float(s.max()))
+    mid = 0.5 * (lo + hi)
+    return replace(cyl, center=cyl.center + cyl.axis * mid, height=hi - lo,
+                   radius=float(cyl.radius + cyl.taper * mid))
+
+
 # --- seed reference: BFGS on the max radial distance ---------------------------------------------
 
 def _max_radial(theta: np.ndarray, XT: np.ndarray) -> float:
@@ -282,7 +293,7 @@ def _farthest_T(XlT: np.ndarray, k: int, tilt: float = 0.0) -> np.ndarray:
 
 def fit_enclosing_cylinder(points: np.ndarray, axis_hint: np.ndarray | None = None,
                            n_start: int = 32, n_add: int = 32, step: float = 0.03,
-                           xatol: float = 1e-3, trust: float = 0.3, max_rounds: int = 20,
+                           xatol: float = 2e-3, trust: float = 0.3, max_rounds: int = 20,
                            restart_step: float = 0.005, resume_step: float = 0.0075,
                            start_tilt: float = 0.05, max_tilt: float | None = None) -> Cylinder:
     """Minimal enclosing cylinder: min over axis a of the exact MEC radius of the projection.
@@ -300,7 +311,8 @@ def fit_enclosing_cylinder(points: np.ndarray, axis_hint: np.ndarray | None = No
     mean, XT, vt = check_points(points)
     starts = [_unit(np.asarray(axis_hint, dtype=np.float64))] if axis_hint is not None else list(vt)
     frames = [np.stack([*_perp_basis(a), a], axis=1) for a in starts]   # columns e1, e2, a0
-    F = min(frames, key=lambda F: cv2.minEnclosingCircle((F[:, :2].T @ XT).T.astype(np.float32))[1])
+    sub = XT[:, :: max(1, XT.shape[1] // 1000)]      # ranking the starts needs no more points
+    F = min(frames, key=lambda F: cv2.minEnclosingCircle((F[:, :2].T @ sub).T.astype(np.float32))[1])
     bound = np.inf if max_tilt is None else float(np.tan(max_tilt))   # |(u, v)| = tan(tilt)
     if bound == 0.0:   # axis fixed: the exact MEC of the projection is the whole answer
         c, r, _ = min_enclosing_circle(np.ascontiguousarray((F[:, :2].T @ XT).T))
@@ -383,15 +395,57 @@ def _gn_step(XT, q, a, r, k, vhat, d, h, wts, taper):
     return q + step[0] * e1 + step[1] * e2, _unit(a + step[2] * e1 + step[3] * e2), r + step[4], k2, step
 
 
+def _centre_from_normals(Y: np.ndarray, M: np.ndarray, iterations: int = 3) -> np.ndarray:
+    """Axis position on the normal plane: the least-squares meeting point of the normal lines
+    {p - t n}.  Every wall normal passes through the axis whatever the wall's radius, so a
+    bottle's body and neck agree (Kasa's circle fit is pulled off by the mixed radii).  Lines
+    are weighted by |n_2d|^2 (normals along the axis say nothing) and, after the first pass,
+    down-weighted by their distance from the estimate (Cauchy, scale = median distance)."""
+    L2 = (M * M).sum(0)
+    ok = L2 > 1e-6
+    Y, M, w = Y[:, ok], M[:, ok] / np.sqrt(L2[ok]), L2[ok]
+    c = Y.mean(axis=1)
+    for _ in range(iterations):
+        A = np.array([[np.sum(w * (1 - M[0] ** 2)), -np.sum(w * M[0] * M[1])],
+                      [-np.sum(w * M[0] * M[1]), np.sum(w * (1 - M[1] ** 2))]])
+        # (I - n n^T) p summed: p - n (n . p)
+        npd = (M * Y).sum(0)
+        b = np.array([np.sum(w * (Y[0] - M[0] * npd)), np.sum(w * (Y[1] - M[1] * npd))])
+        if abs(np.linalg.det(A)) < 1e-12 * max(np.trace(A), 1e-30) ** 2:
+            break   # parallel normals (a flat patch): keep the last estimate
+        c = np.linalg.solve(A, b)
+        D = Y - c[:, None]
+        dist = np.abs(D[0] * M[1] - D[1] * M[0])             # distance of c from each line
+        w = L2[ok] / (1.0 + (dist / max(float(np.median(dist)), 1e-9)) ** 2)
+    return c
+
+
+def _radius_mode(d: np.ndarray, min_scale: float) -> float:
+    """Most common distance from the axis (histogram, bins of 2 `min_scale`, 3-bin smoothing):
+    the wall that most points lie on.  Kasa's radius or the median would settle between a
+    bottle's body and its neck, or between a mug's wall and its handle."""
+    width = 2.0 * min_scale
+    hi = float(np.percentile(d, 99))
+    n = int(min(max(hi / width, 3), 1000))
+    counts, edges = np.histogram(d, bins=n, range=(0.0, hi))
+    smooth = np.convolve(counts, np.ones(3), mode="same")
+    i = int(np.argmax(smooth))
+    return float(0.5 * (edges[i] + edges[i + 1]))
+
+
 def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
     """IRLS Gauss-Newton from an initial axis: each iteration re-weights (Tukey, MAD scale,
     normal gate) and takes one Gauss-Newton step, halved while it raises the weighted cost.
     Returns (q, a, r, k, inlier mask, final scale)."""
     e1, e2 = _perp_basis(a)
-    c2, _ = fit_circle_algebraic(np.ascontiguousarray(np.stack([e1 @ XT, e2 @ XT]).T))
+    Y = np.stack([e1 @ XT, e2 @ XT])                          # (2, N) on the normal plane
+    if NT is not None:
+        c2 = _centre_from_normals(Y, np.stack([e1 @ NT, e2 @ NT]))
+    else:
+        c2, _ = fit_circle_algebraic(np.ascontiguousarray(Y.T))
     q = c2[0] * e1 + c2[1] * e2
     vhat, d, h = _radial_T(XT, q, a)
-    r, k = float(np.median(d)), 0.0   # the median, not Kasa's radius: robust to a neck or a handle
+    r, k = _radius_mode(d, min_scale), 0.0
     wts = np.ones(XT.shape[1])
     for _ in range(iterations):
         e = d - r - k * h

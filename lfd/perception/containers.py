@@ -24,6 +24,7 @@ from lfd.geometry.cylinder import (
     DegeneratePointsError,
     fit_enclosing_cylinder,
     fit_surface_cylinder,
+    with_extent_of,
 )
 from lfd.geometry.plane import Plane
 from lfd.perception.components import Component
@@ -102,6 +103,7 @@ def _fits(points: np.ndarray, normals: np.ndarray, cfg) -> tuple[Cylinder, Cylin
     sub = _subsample(len(points), f.max_points)
     surface = fit_surface_cylinder(points[sub], normals[sub], min_scale=f.min_scale,
                                    max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
+    surface = with_extent_of(surface, points[_subsample(len(points), f.max_points_enclosing)])
     enclosing = fit_enclosing_cylinder(points[_subsample(len(points), f.max_points_enclosing)],
                                        axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
     return surface, enclosing

@@ -65,6 +65,7 @@ class ContainerTrack:
     surface: CylinderSeries
     enclosing: CylinderSeries
     n_points: np.ndarray       # (T,) int
+    area_px: np.ndarray        # (T,) int, mask pixels
     occluded_share: np.ndarray  # (T,)
     trajectory: Trajectory
 
@@ -177,7 +178,8 @@ class ContainerPerception:
         sm = self.cfg.smoothing
         traj = trajectory(surface.center, surface.axis, valid, self.camera.fps, sm.window, sm.polyorder, up)
         return ContainerTrack(tid, "other", valid, reason, surface, enclosing,
-                              np.array([0 if o is None else o.n_points for o in get]),
+                              np.array([0 if o is None else o.n_points for o in get], dtype=int),
+                              np.array([0 if o is None else o.area_px for o in get], dtype=int),
                               np.array([np.nan if o is None else o.occluded_share for o in get]), traj)
 
 

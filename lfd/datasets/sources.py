@@ -10,7 +10,6 @@ fewer frames than RGB, a camera.json without K raise `LfdUserError` naming the f
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from lfd import constants as C
-from lfd.datasets.calibration import Calibration, read_camera_json
 from lfd.errors import LfdUserError
+from lfd.perception.frames import CameraModel, iter_frames, read_camera, read_meta
 
 VIDEO_SUFFIXES = {".mp4", ".mov", ".mkv", ".avi", ".webm", ".m4v"}
 
@@ -64,7 +63,7 @@ class Source:
     width: int
     height: int
     fps: float
-    calibration: Calibration | None
+    calibration: CameraModel | None
     task: str | None
 
     @property
@@ -75,30 +74,18 @@ class Source:
     def has_depth(self) -> bool:
         return self.kind == "demo"
 
-    def depth_paths(self) -> list[Path]:
-        return [self.path / C.DEMO_DEPTH_DIR / C.DEMO_DEPTH_PATTERN.format(i) for i in range(self.n_frames)]
-
     def frames(self) -> Iterator[tuple[np.ndarray, np.ndarray | None]]:
-        """(rgb uint8 HxWx3, depth float32 metres HxW with NaN where invalid, or None)."""
-        import cv2
-
-        depths = self.depth_paths() if self.has_depth else [None] * self.n_frames
-        for rgb, dpath in zip(iter_video(self.video), depths):
-            if dpath is None:
+        """(rgb uint8 HxWx3, depth float32 metres HxW with 0 where invalid, or None)."""
+        if self.has_depth:
+            for frame in iter_frames(self.path, self.calibration):
+                yield frame.rgb, frame.depth
+        else:
+            for rgb in iter_video(self.video):
                 yield rgb, None
-                continue
-            raw = cv2.imread(str(dpath), cv2.IMREAD_UNCHANGED)
-            if raw is None or raw.shape != (self.height, self.width):
-                raise LfdUserError(f"{dpath}: unreadable or not {self.width}x{self.height} uint16 depth")
-            depth = raw.astype(np.float32) * np.float32(self.calibration.depth_scale)
-            depth[raw == 0] = np.nan
-            yield rgb, depth
 
 
 def _demo_source(path: Path) -> Source:
-    cal = read_camera_json(path / C.DEMO_CAMERA)
-    if cal.depth_scale is None or cal.depth_scale <= 0:
-        raise LfdUserError(f"{path / C.DEMO_CAMERA}: missing or non-positive field 'depth_scale'")
+    cal = read_camera(path)
     n, w, h, fps = probe_video(path / C.DEMO_RGB)
     if (w, h) != (cal.width, cal.height):
         raise LfdUserError(f"{path / C.DEMO_RGB}: video is {w}x{h} but camera.json says {cal.width}x{cal.height}")
@@ -106,14 +93,7 @@ def _demo_source(path: Path) -> Source:
     n_depth = len(list(depth_dir.glob("*.png"))) if depth_dir.is_dir() else 0
     if n_depth < n:
         raise LfdUserError(f"{depth_dir}: {n_depth} depth frames for {n} RGB frames; depth must cover every frame")
-    meta_path = path / C.DEMO_META
-    task = None
-    if meta_path.is_file():
-        try:
-            task = json.loads(meta_path.read_text()).get("task")
-        except json.JSONDecodeError as exc:
-            raise LfdUserError(f"{meta_path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    return Source(path, "demo", n, w, h, cal.fps, cal, task)
+    return Source(path, "demo", n, w, h, cal.fps, cal, read_meta(path).get("task"))
 
 
 def open_source(path: str | Path) -> Source:
@@ -124,9 +104,7 @@ def open_source(path: str | Path) -> Source:
         return _demo_source(path)
     if path.suffix.lower() in VIDEO_SUFFIXES:
         n, w, h, fps = probe_video(path)
-        cam = path.with_suffix(".camera.json")
-        cal = read_camera_json(cam) if cam.is_file() else None
-        return Source(path, "video", n, w, h, fps, cal, None)
+        return Source(path, "video", n, w, h, fps, None, None)
     if not path.exists():
         raise LfdUserError(f"{path}: not found; pass demo folders or video files")
     raise LfdUserError(f"{path}: neither a demo folder nor a video ({', '.join(sorted(VIDEO_SUFFIXES))})")

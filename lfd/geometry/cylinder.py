@@ -85,6 +85,13 @@ def _cols(points: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(points, dtype=np.float64).T)
 
 
+def _median(x: np.ndarray) -> float:
+    """The (lower) median by one partition: np.median costs ~10x more per call, and the
+    robust fits call it once per iteration."""
+    k = (len(x) - 1) // 2
+    return float(np.partition(x, k)[k])
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
@@ -150,8 +157,8 @@ def dense_extent(s: np.ndarray, bin_width: float, min_share: float = 0.1) -> tup
     if n_bins < 3:
         return lo, hi
     counts, edges = np.histogram(s, bins=n_bins, range=(lo, hi))
-    dense = counts >= min_share * np.median(counts[counts > 0])
-    k = int(np.clip(np.searchsorted(edges, np.median(s)) - 1, 0, n_bins - 1))
+    dense = counts >= min_share * _median(counts[counts > 0])
+    k = int(np.clip(np.searchsorted(edges, _median(s)) - 1, 0, n_bins - 1))
     a = k
     while a > 0 and dense[a - 1]:
         a -= 1
@@ -416,7 +423,7 @@ def _centre_from_normals(Y: np.ndarray, M: np.ndarray, iterations: int = 3) -> n
         c = np.linalg.solve(A, b)
         D = Y - c[:, None]
         dist = np.abs(D[0] * M[1] - D[1] * M[0])             # distance of c from each line
-        w = L2[ok] / (1.0 + (dist / max(float(np.median(dist)), 1e-9)) ** 2)
+        w = L2[ok] / (1.0 + (dist / max(_median(dist), 1e-9)) ** 2)
     return c
 
 
@@ -439,8 +446,9 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
     Returns (q, a, r, k, inlier mask, final scale)."""
     e1, e2 = _perp_basis(a)
     Y = np.stack([e1 @ XT, e2 @ XT])                          # (2, N) on the normal plane
-    if NT is not None:
-        c2 = _centre_from_normals(Y, np.stack([e1 @ NT, e2 @ NT]))
+    if NT is not None:   # an initial guess: 500 lines are plenty
+        step = max(1, Y.shape[1] // 500)
+        c2 = _centre_from_normals(Y[:, ::step], np.stack([e1 @ NT[:, ::step], e2 @ NT[:, ::step]]))
     else:
         c2, _ = fit_circle_algebraic(np.ascontiguousarray(Y.T))
     q = c2[0] * e1 + c2[1] * e2
@@ -449,7 +457,8 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
     wts = np.ones(XT.shape[1])
     for _ in range(iterations):
         e = d - r - k * h
-        scale = max(1.4826 * float(np.median(np.abs(e[wts > 0]))), min_scale)
+        ae = np.abs(e[wts > 0])
+        scale = max(1.4826 * _median(ae[:: max(1, len(ae) // 500)]), min_scale)  # MAD
         wts = _tukey(e, scale)
         if NT is not None:   # a wall point's normal faces away from the axis; inner walls face in
             wts = np.where((NT * vhat).sum(0) >= cos_gate, wts, 0.0)
@@ -464,7 +473,7 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
             step = 0.5 * step
             q2, a2, r2, k2 = 0.5 * (q + q2), _unit(a + 0.5 * (a2 - a)), 0.5 * (r + r2), 0.5 * (k + k2)
         q, a, r, k, vhat, d, h = q2, a2, r2, k2, vhat2, d2, h2
-        if np.abs(step).max() < 1e-3 * min_scale:
+        if np.abs(step).max() < 1e-2 * min_scale:   # well below the noise floor
             break
     return q, a, r, k, wts > 0, scale
 

@@ -140,7 +140,24 @@ def label_components(labels: np.ndarray, min_area_px: int, depth: np.ndarray | N
     Pieces are merged before the `min_area_px` filter, so an inside smaller than it rejoins.
     """
     labels = np.asarray(labels)
-    fg = labels > 0
+    fg_full = labels > 0
+    rows, cols = np.flatnonzero(fg_full.any(axis=1)), np.flatnonzero(fg_full.any(axis=0))
+    if len(rows) == 0:
+        return []
+    # work on the foreground's bounding box (a few % of the frame): labelling is O(pixels)
+    y0, y1, x0, x1 = max(rows[0] - 1, 0), rows[-1] + 2, max(cols[0] - 1, 0), cols[-1] + 2
+    comps = _label_crop(labels[y0:y1, x0:x1], fg_full[y0:y1, x0:x1], min_area_px,
+                        None if depth is None else depth[y0:y1, x0:x1], depth_edge, open_px,
+                        None if rgb is None else rgb[y0:y1, x0:x1], merge_color_distance)
+    for c in comps:
+        c.bbox = (c.bbox[0] + x0, c.bbox[1] + y0, c.bbox[2], c.bbox[3])
+    comps.sort(key=lambda c: (-c.area, c.bbox))
+    for i, c in enumerate(comps):
+        c.label = i + 1
+    return comps
+
+
+def _label_crop(labels, fg, min_area_px, depth, depth_edge, open_px, rgb, merge_color_distance):
     if depth is not None and depth_edge > 0:
         fg &= ~depth_edges(depth, depth_edge)
     if open_px > 1:
@@ -154,8 +171,4 @@ def label_components(labels: np.ndarray, min_area_px: int, depth: np.ndarray | N
         comps += _components_of(fg & (labels == k) if len(ids) > 1 else fg, floor)
     if merging and len(comps) > 1:
         comps = merge_same_color(comps, rgb, merge_color_distance)
-    comps = [c for c in comps if c.area >= min_area_px]
-    comps.sort(key=lambda c: (-c.area, c.bbox))
-    for i, c in enumerate(comps):
-        c.label = i + 1
-    return comps
+    return [c for c in comps if c.area >= min_area_px]

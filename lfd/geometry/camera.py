@@ -128,7 +128,7 @@ def depth_normals(depth: np.ndarray, K: np.ndarray, step: int = 2, max_jump: flo
     cy = du[2] * dv[0] - du[0] * dv[2]
     cz = du[0] * dv[1] - du[1] * dv[0]
     norm = np.sqrt(cx * cx + cy * cy + cz * cz)
-    bad = (np.maximum(np.abs(du[2]), np.abs(dv[2])) > max_jump) | ~(norm > 0)
+    bad = (np.maximum(np.abs(du[2]), np.abs(dv[2])) > max_jump) | ~(norm > 0) | np.isnan(z[s:-s, s:-s])
     with np.errstate(invalid="ignore", divide="ignore"):
         inv = np.where(bad, np.nan, 1.0 / norm)
         inv *= np.where(cx * x[s:-s, s:-s] + cy * y[s:-s, s:-s] + cz * z[s:-s, s:-s] > 0, -1.0, 1.0)

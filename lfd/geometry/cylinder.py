@@ -362,10 +362,13 @@ def _tukey(e: np.ndarray, scale: float) -> np.ndarray:
 def normals_axis(normals: np.ndarray, n_pairs: int = 64, tol: float = 0.1, seed: int = 0) -> np.ndarray:
     """Axis guess from surface normals (N, 3): wall normals are all perpendicular to the axis.
 
-    RANSAC: the cross product of two wall normals is the axis; the candidate (of `n_pairs`
-    random pairs) perpendicular to most normals (|n . a| < `tol`) wins, then is refined as the
-    direction of least spread of those normals (smallest eigenvector of sum n n^T).  A plain
-    eigenvector of all normals fails when a base or rim (normals along the axis) fills the view.
+    RANSAC: the cross product of two wall normals is the axis.  Of `n_pairs` random pairs, the
+    candidate whose perpendicular normals (|n . a| < `tol`) spread most wins: the middle
+    eigenvalue of their scatter, since a wall's normals fan out round the axis while a base or
+    rim seen face-on (all normals alike, and all perpendicular to any axis across it) has one
+    direction only.  It is refined as the direction of least spread of its perpendicular
+    normals (smallest eigenvector of sum n n^T).  A plain eigenvector of all normals fails when
+    a base fills the view.
     """
     NT = _cols(normals)
     NT = NT[:, np.all(np.isfinite(NT), axis=0) & np.any(NT != 0, axis=0)]
@@ -377,11 +380,12 @@ def normals_axis(normals: np.ndarray, n_pairs: int = 64, tol: float = 0.1, seed:
     A = np.cross(NT[:, i].T, NT[:, j].T)                      # (P, 3) candidate axes
     norm = np.linalg.norm(A, axis=1)
     A = A[norm > 0.2] / norm[norm > 0.2, None]                # pairs ~parallel say nothing
-    sub = NT[:, :: max(1, n // 500)]
     if len(A) == 0:
         return np.linalg.eigh(NT @ NT.T)[1][:, 0]
-    score = (np.abs(A @ sub) < tol).sum(axis=1)
-    a = A[int(np.argmax(score))]
+    sub = NT[:, :: max(1, n // 500)]                          # (3, M)
+    perp = (np.abs(A @ sub) < tol).astype(np.float64)         # (P, M)
+    S = np.einsum("pm,im,jm->pij", perp, sub, sub)            # (P, 3, 3) scatter of each set
+    a = A[int(np.argmax(np.linalg.eigvalsh(S)[:, 1]))]
     wall = NT[:, np.abs(a @ NT) < 2 * tol]
     return np.linalg.eigh(wall @ wall.T)[1][:, 0] if wall.shape[1] >= MIN_POINTS else a
 
@@ -440,10 +444,9 @@ def _radius_mode(d: np.ndarray, min_scale: float) -> float:
     return float(0.5 * (edges[i] + edges[i + 1]))
 
 
-def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
-    """IRLS Gauss-Newton from an initial axis: each iteration re-weights (Tukey, MAD scale,
-    normal gate) and takes one Gauss-Newton step, halved while it raises the weighted cost.
-    Returns (q, a, r, k, inlier mask, final scale)."""
+def _initial_line(XT, NT, a, min_scale):
+    """(q, r) for an initial axis direction a: the axis position from the normal lines (or a
+    Kasa circle without normals) and the modal radius."""
     e1, e2 = _perp_basis(a)
     Y = np.stack([e1 @ XT, e2 @ XT])                          # (2, N) on the normal plane
     if NT is not None:   # an initial guess: 500 lines are plenty
@@ -452,8 +455,19 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
     else:
         c2, _ = fit_circle_algebraic(np.ascontiguousarray(Y.T))
     q = c2[0] * e1 + c2[1] * e2
+    return q, _radius_mode(_radial_T(XT, q, a)[1], min_scale)
+
+
+def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None):
+    """IRLS Gauss-Newton from an initial axis (or `start` = (q, a, r)): each iteration
+    re-weights (Tukey, MAD scale, normal gate) and takes one Gauss-Newton step, halved while it
+    raises the weighted cost.  Returns (q, a, r, k, inlier mask, final scale)."""
+    if start is None:
+        q, r = _initial_line(XT, NT, a, min_scale)
+    else:
+        q, a, r = start
     vhat, d, h = _radial_T(XT, q, a)
-    r, k = _radius_mode(d, min_scale), 0.0
+    k = 0.0
     wts = np.ones(XT.shape[1])
     for _ in range(iterations):
         e = d - r - k * h
@@ -481,7 +495,8 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper):
 def fit_surface_cylinder(points: np.ndarray, normals: np.ndarray | None = None,
                          axis_hint: np.ndarray | None = None, min_scale: float = 5e-4,
                          max_normal_angle_deg: float = 60.0, iterations: int = 25,
-                         max_radius: float = 1.0, taper: bool = False, extent_bin: float = 0.005) -> Cylinder:
+                         max_radius: float = 1.0, taper: bool = False, min_taper: float = 0.15,
+                         extent_bin: float = 0.005) -> Cylinder:
     """Robust least-squares cylinder through the points (the wall surface), axis and radius free.
 
     Minimises sum_i w_i (|P_perp(p_i - q)| - r)^2 by Gauss-Newton over the axis line and r.
@@ -491,7 +506,8 @@ def fit_surface_cylinder(points: np.ndarray, normals: np.ndarray | None = None,
     `normals` (N, 3), points whose normal is more than `max_normal_angle_deg` from the outward
     radial direction get weight 0 (inner walls, rims, bases).  With `taper`, the radius may vary
     linearly along the axis (a frustum: bowls); `radius` is then the one at mid-height and
-    `taper` its slope.  The height is the inliers' dense extent (`dense_extent`, bins of
+    `taper` its slope; a slope below `min_taper` (8.5 deg of wall lean for 0.15) is taken as
+    noise (a mug's silhouette edges) and the fit is redone as a straight cylinder.  The height is the inliers' dense extent (`dense_extent`, bins of
     `extent_bin` metres).  `inlier_fraction` reports the share of points kept.
     """
     mean, XT, vt = check_points(points)
@@ -517,6 +533,8 @@ def fit_surface_cylinder(points: np.ndarray, normals: np.ndarray | None = None,
             return float(np.sum(1.0 - _tukey(d - f[2] - f[3] * h, scale)))
         fits.sort(key=robust_cost)
     q, a, r, k, inl, _ = fits[0]
+    if taper and abs(k) < min_taper:   # no real slope: refit as a straight cylinder from here
+        q, a, r, k, inl, _ = _surface_from(XT, NT, a, min_scale, cos_gate, iterations, False, (q, a, r))
     extent = float(np.ptp(vt[0] @ XT))
     if not (0 < r < max_radius) or r > 50 * extent or abs(k) > 2.0:
         raise DegeneratePointsError(f"surface fit radius {r:.3g} is implausible (no curvature?)")

@@ -3,9 +3,9 @@
 Steps: (optionally) threshold a soft mask (`binarize`, the seed's cv2.threshold at 127); cut the
 mask along depth discontinuities, so that a container in front of another separates even where
 their silhouettes touch; open it morphologically (drops 1-2 px bridges); label with
-`cv2.connectedComponentsWithStats` (8-connected), per instance label; merge touching pieces of
-one colour (the inside of a bowl seen over its front rim is cut off by the rim's depth jump);
-drop components below `min_area_px`.
+`cv2.connectedComponentsWithStats` (8-connected), per instance label; merge a touching piece of
+the same colour lying behind and within a component's width (the inside of a bowl seen over its
+front rim is cut off by the rim's depth jump); drop components below `min_area_px`.
 
     import numpy as np
     from lfd.perception.components import label_components
@@ -104,24 +104,38 @@ def _merge(a: Component, b: Component) -> Component:
     return Component(a.area + b.area, (x0, y0, x1 - x0, y1 - y0), m)
 
 
-def merge_same_color(comps: list[Component], rgb: np.ndarray, max_distance: float, gap: int = 2
-                     ) -> list[Component]:
-    """Merge components that touch (within `gap` px) and share a colour (Lab chroma within
-    `max_distance`): the inside of a container, cut from its outside by the rim's depth jump,
-    rejoins it, while a container in front of another of a different colour stays apart."""
+def _is_inside_of(a: Component, b: Component, za: float, zb: float, margin: float = 0.1) -> bool:
+    """Whether b can be a's inside seen over its rim: farther, and within a's width (x range
+    grown by `margin` of it); a different object behind a's outline reaches past it."""
+    ax, _, aw, _ = a.bbox
+    bx, _, bw, _ = b.bbox
+    return zb > za and bx >= ax - margin * aw and bx + bw <= ax + aw + margin * aw
+
+
+def merge_same_color(comps: list[Component], rgb: np.ndarray, max_distance: float,
+                     depth: np.ndarray | None = None, gap: int = 3) -> list[Component]:
+    """Merge a component into another when they touch (within `gap` px: a depth cut removes a
+    pixel on each side of the jump), share a colour (Lab chroma within `max_distance`) and it
+    can be that one's inside (`_is_inside_of`): the inside of a bowl, cut from its outside by
+    the rim's depth jump, rejoins it, while a mug in front of a white telephone, or a cup in
+    front of a bowl, stays apart."""
     comps = list(comps)
     chroma = [_chroma(rgb, c) for c in comps]
+    z = [0.0 if depth is None else float(np.median(depth[c.bbox[1]:c.bbox[1] + c.bbox[3],
+                                                         c.bbox[0]:c.bbox[0] + c.bbox[2]][c.mask]))
+         for c in comps]
     merged = True
     while merged:
         merged = False
         for i in range(len(comps)):
-            for j in range(i + 1, len(comps)):
-                if (np.linalg.norm(chroma[i] - chroma[j]) <= max_distance
-                        and _touch(comps[i], comps[j], gap)):
+            for j in range(len(comps)):
+                if i == j or not _is_inside_of(comps[i], comps[j], z[i], z[j]):
+                    continue
+                if np.linalg.norm(chroma[i] - chroma[j]) <= max_distance and _touch(comps[i], comps[j], gap):
                     wi, wj = comps[i].area, comps[j].area
                     chroma[i] = (chroma[i] * wi + chroma[j] * wj) / (wi + wj)
                     comps[i] = _merge(comps[i], comps[j])
-                    del comps[j], chroma[j]
+                    del comps[j], chroma[j], z[j]
                     merged = True
                     break
             if merged:
@@ -170,5 +184,5 @@ def _label_crop(labels, fg, min_area_px, depth, depth_edge, open_px, rgb, merge_
     for k in ids:
         comps += _components_of(fg & (labels == k) if len(ids) > 1 else fg, floor)
     if merging and len(comps) > 1:
-        comps = merge_same_color(comps, rgb, merge_color_distance)
+        comps = merge_same_color(comps, rgb, merge_color_distance, depth)
     return [c for c in comps if c.area >= min_area_px]

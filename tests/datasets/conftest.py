@@ -34,3 +34,20 @@ def sim_demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("simdemo") / "seed1"
     record_demo(out, seed=1, duration=1.0)
     return out
+
+
+@pytest.fixture(scope="session")
+def small_demos(tmp_path_factory):
+    """Three 3 s demos at 320x240 (seeds 1, 4, 5: cup sources): small enough for many builds.
+
+    (Shorter demos squeeze the whole pour into a few frames, faster than any person pours.)
+    """
+    from lfd.sim.camera import CameraConfig
+    from lfd.sim.record import record_demo
+
+    root = tmp_path_factory.mktemp("small")
+    out = []
+    for seed in (1, 4, 5):
+        out.append(root / f"seed{seed}")
+        record_demo(out[-1], seed=seed, duration=3.0, camera=CameraConfig(width=320, height=240))
+    return out

@@ -1,0 +1,146 @@
+"""RGB-D demo folders -> LeRobot datasets: loadable, faithful to perception and to the sim's truth,
+independent of the worker count, resumable after kill -9, trainable with lerobot-train."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+from lfd import constants as C
+from lfd.datasets.build import build_dataset
+from lfd.datasets.extract import ExtractOptions, extract_episode
+from lfd.datasets.inspect import validate_dataset
+from tests.conftest import venv_tool
+
+NO_HANDS = ExtractOptions(hands=False)
+
+
+def _col(ds, key) -> np.ndarray:
+    return np.stack(np.asarray(ds.hf_dataset.with_format("numpy")[key][:]))
+
+
+def _parquet_hash(root) -> str:
+    """Hash of the data columns (not file bytes: parquet embeds writer metadata)."""
+    ds = LeRobotDataset("t/x", root=root, video_backend="pyav")
+    h = hashlib.sha256()
+    for key in (C.OBS_STATE, C.ACTION, C.OBS_HANDS, "timestamp", "frame_index", "episode_index", "index"):
+        h.update(np.ascontiguousarray(_col(ds, key)).tobytes())
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="module")
+def built(small_demos, tmp_path_factory):
+    out = tmp_path_factory.mktemp("built") / "ds"
+    summary = build_dataset(small_demos, out, "t/pour", opts=NO_HANDS, progress=False)
+    return out, summary
+
+
+def test_loads_with_lerobot_and_matches_perception(built, small_demos):
+    out, summary = built
+    ds = LeRobotDataset("t/pour", root=out, video_backend="pyav")
+    n = [json.loads((d / "groundtruth.json").read_text())["n_frames"] for d in small_demos]
+    assert ds.meta.total_episodes == 3 and len(ds) == sum(n)
+    np.testing.assert_allclose(_col(ds, "timestamp").ravel(), _col(ds, "frame_index").ravel() / ds.fps, atol=1e-6)
+    ep = _col(ds, "episode_index").ravel()
+    expected = extract_episode(small_demos[1], NO_HANDS)
+    np.testing.assert_array_equal(_col(ds, C.OBS_STATE)[ep == 1], expected.state)
+    np.testing.assert_array_equal(_col(ds, C.ACTION)[ep == 1], expected.action)
+    item = ds[0]
+    assert item[C.OBS_DEPTH].shape == (1, 240, 320) and item["task"].startswith("pour the")
+    assert validate_dataset(out) == []
+    from lfd.datasets.calibration import read_dataset_calibration
+
+    cam = read_dataset_calibration(out, episode=2)[C.CAMERA_NAME]
+    demo_cam = json.loads((small_demos[2] / "camera.json").read_text())
+    np.testing.assert_allclose(cam.K, demo_cam["K"])
+    np.testing.assert_allclose(cam.world_from_camera, demo_cam["world_from_camera"])
+
+
+def _quat_axis(q):
+    w, x, y, z = q
+    return np.array([2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)])
+
+
+def test_source_centre_track_matches_ground_truth(built, small_demos):
+    out, _ = built
+    ds = LeRobotDataset("t/pour", root=out, video_backend="pyav")
+    state, ep = _col(ds, C.OBS_STATE), _col(ds, "episode_index").ravel()
+    for e, demo in enumerate(small_demos):
+        gt = json.loads((demo / "groundtruth.json").read_text())
+        s = state[ep == e][:, :9]
+        valid = s[:, 8] > 0.5
+        pos = np.array(gt["poses"]["source"]["pos"])
+        axis = np.array([_quat_axis(q) for q in gt["poses"]["source"]["quat_wxyz"]])
+        centre = pos + axis * gt["containers"]["source"]["height"] / 2
+        err = np.linalg.norm(s[valid, :3] - centre[valid], axis=1)
+        assert valid.mean() > 0.8 and np.median(err) <= 0.005, (e, valid.mean(), np.median(err))
+
+
+def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path):
+    out2 = tmp_path / "w2"
+    build_dataset(small_demos, out2, "t/pour", workers=2, opts=NO_HANDS, progress=False)
+    assert _parquet_hash(out2) == _parquet_hash(built[0])
+    h1 = [r["hash"] for r in built[1]["report"]]
+    assert h1 == [r["hash"] for r in json.loads((out2 / "meta" / "lfd_build.json").read_text())["report"]]
+
+
+@pytest.mark.slow
+def test_resume_after_kill_9_equals_uninterrupted(built, small_demos, tmp_path):
+    out = tmp_path / "ds"
+    cmd = [sys.executable, "-m", "lfd.cli.main", "dataset", "build", *map(str, small_demos),
+           "--out", str(out), "--repo-id", "t/pour", "--no-hands"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    cache = tmp_path / "ds.lfd-build"
+    deadline = time.time() + 300
+    while not (cache / "episode_000001.npz").exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not out.exists(), "killed mid-build yet the dataset root exists"
+    done = sorted(p.name for p in cache.glob("episode_*.npz"))
+    assert 1 <= len(done) < 3, done
+    assert subprocess.run([*cmd, "--resume"], capture_output=True).returncode == 0
+    assert _parquet_hash(out) == _parquet_hash(built[0])
+    report = json.loads((out / "meta" / "lfd_build.json").read_text())["report"]
+    assert [r["hash"] for r in report] == [r["hash"] for r in built[1]["report"]]
+    assert LeRobotDataset("t/pour", root=out, video_backend="pyav").meta.total_frames == built[1]["frames"]
+
+
+@pytest.mark.slow
+def test_lerobot_train_act_runs_on_a_built_dataset(built, tmp_path):
+    out, _ = built
+    features = {C.OBS_IMAGE: {"type": "VISUAL", "shape": [3, 240, 320]},
+                C.OBS_STATE: {"type": "STATE", "shape": [len(C.STATE_NAMES)]}}
+    cmd = [venv_tool("lerobot-train"), "--dataset.repo_id=t/pour", f"--dataset.root={out}",
+           "--dataset.video_backend=pyav", "--policy.type=act", "--policy.pretrained_backbone_weights=null",
+           "--policy.device=cpu", "--policy.push_to_hub=false", "--steps=10", "--batch_size=2",
+           "--num_workers=0", "--save_checkpoint=false", "--wandb.enable=false",
+           f"--output_dir={tmp_path / 'train'}", "--log_freq=5", f"--policy.input_features={json.dumps(features)}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "End of training" in proc.stdout + proc.stderr
+
+
+@pytest.mark.slow
+def test_rerun_file_of_a_demo_episode(built, tmp_path):
+    from rerun.chunk import RrdReader
+
+    from lfd.viz.episode import log_episode
+
+    rrd = tmp_path / "ep.rrd"
+    log_episode(built[0], 1, save=rrd)
+    proc = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    entities = {str(c.entity_path) for c in RrdReader(rrd).stream().to_chunks()}
+    need = {"/world/camera/image", "/world/camera/image/depth", "/world/cylinders/source",
+            "/world/cylinders/target", "/world/points/source", "/state/source.cx", "/action/dx"}
+    assert need <= entities, need - entities

@@ -222,3 +222,4 @@ def panda_pour_scene(cfg: SceneConfig) -> Scene:
 
 def build_scene(name: str, cfg: SceneConfig) -> Scene:
     return SCENES.get(name)(cfg)
+from lfd.sim import workspace as _workspace  # noqa: E402,F401  registers "workspace"

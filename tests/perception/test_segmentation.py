@@ -9,7 +9,7 @@ from lfd.perception.config import SegmenterConfig
 from lfd.perception.frames import Frame
 from lfd.perception.segmentation import SEGMENTERS, fit_table_plane
 
-from .conftest import TABLE_Z, TWO_CUPS
+from tests.perception.conftest import TABLE_Z, TWO_CUPS
 
 
 def test_registry_lists_the_backends_and_suggests_on_typos():

@@ -1,0 +1,133 @@
+"""Acceptance against the ground truth of demos recorded by `lfd sim record-demo` (slow).
+
+Ground-truth cylinder of a container: centre = pos + axis * height / 2, axis = R(quat)[:, 2],
+radius = outer_radius, height = height.  For a bowl (a frustum) the surface fit's radius is
+compared at its narrow end, the base, which is where outer_radius is defined; the enclosing
+cylinder is compared with the solid's own minimal enclosing radius, max(outer, rim) radius.
+Axes compare sign-free.  Medians over the frames the perception calls valid.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from lfd.geometry.camera import project, transform_points
+from lfd.geometry.rotations import axis_angle
+from lfd.perception.frames import read_camera
+from lfd.perception.pipeline import perceive_demo
+
+pytestmark = pytest.mark.slow
+
+
+def quat_axis(q: np.ndarray) -> np.ndarray:
+    """Third column of the rotation matrix of unit quaternions (w, x, y, z), (T, 3)."""
+    w, x, y, z = q.T
+    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=1)
+
+
+def ground_truth(demo):
+    gt = json.loads((demo / "groundtruth.json").read_text())
+    out = {}
+    for role, spec in gt["containers"].items():
+        pos = np.array(gt["poses"][role]["pos"])
+        axis = quat_axis(np.array(gt["poses"][role]["quat_wxyz"]))
+        out[role] = dict(spec, center=pos + axis * spec["height"] / 2, axis=axis, base=pos)
+    return out
+
+
+@pytest.fixture(scope="module")
+def results(sim_demos):
+    return {seed: (perceive_demo(demo), ground_truth(demo), demo) for seed, demo in sim_demos.items()}
+
+
+def errors(track, g):
+    v = track.valid
+    s, e = track.surface, track.enclosing
+    narrow = s.radius - 0.5 * s.height * np.abs(s.taper)
+    return {
+        "centre": np.linalg.norm(s.center[v] - g["center"][v], axis=1),
+        "axis_deg": np.degrees(axis_angle(s.axis[v], g["axis"][v])),
+        "surface_radius": np.abs(narrow[v] - g["outer_radius"]) / g["outer_radius"],
+        "enclosing_radius": np.abs(e.radius[v] - max(g["outer_radius"], g["rim_radius"]))
+        / max(g["outer_radius"], g["rim_radius"]),
+    }
+
+
+@pytest.mark.parametrize("seed", [0, 11, 3])
+def test_cylinders_match_ground_truth(results, seed):
+    tracks, gt, _ = results[seed]
+    assert {t.role for t in tracks.tracks} == {"source", "target"}
+    for role in ("source", "target"):
+        t = tracks.by_role(role)
+        err = errors(t, gt[role])
+        label = f"seed {seed} {role} ({gt[role]['name']})"
+        assert t.valid.mean() >= 0.8, f"{label}: valid in {t.valid.mean():.0%} of frames"
+        assert np.median(err["centre"]) <= 0.005, label
+        assert np.median(err["axis_deg"]) <= 3.0, label
+        assert np.median(err["surface_radius"]) <= 0.03, label
+        assert np.median(err["enclosing_radius"]) <= 0.10, label
+
+
+def test_invalid_frames_hold_no_cylinder_and_the_source_tilts(results):
+    for tracks, gt, _ in results.values():
+        for t in tracks.tracks:
+            bad = ~t.valid
+            assert np.isnan(t.surface.center[bad]).all() and np.isnan(t.enclosing.radius[bad]).all()
+            assert all(r != "ok" for r, b in zip(t.reason, bad) if b)
+        src = tracks.by_role("source")
+        true_max = np.degrees(np.arccos(np.clip(gt["source"]["axis"][:, 2], -1, 1))).max()
+        seen_max = np.degrees(np.nanmax(src.trajectory.tilt))
+        # the script tilts 110-150 deg: sign continuity must carry the axis past 90 deg
+        assert true_max > 100 and abs(seen_max - true_max) < 3
+
+
+def _silhouette(cam, centre, axis, radius, height, shape):
+    """Filled convex hull of a solid cylinder's projection (GT occlusion estimate)."""
+    import cv2
+
+    a = axis / np.linalg.norm(axis)
+    e1 = np.cross(a, [1.0, 0, 0]) if abs(a[0]) < 0.9 else np.cross(a, [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    th = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    ring = radius * (np.outer(np.cos(th), e1) + np.outer(np.sin(th), e2))
+    pts = np.vstack([centre + ring + a * height / 2, centre + ring - a * height / 2])
+    cam_pts = transform_points(np.linalg.inv(cam.world_from_camera), pts)
+    uv = project(cam.K, cam_pts).round().astype(np.int32)
+    mask = np.zeros(shape, np.uint8)
+    cv2.fillConvexPoly(mask, cv2.convexHull(uv), 1)
+    return mask.astype(bool), float(cam_pts[:, 2].mean())
+
+
+def test_partly_hidden_containers_are_flagged_or_still_right(results):
+    """Where the ground truth puts part of a container behind the other in the image, it is
+    either flagged invalid or its fit is still right: never a guess from the visible remains.
+    (Scripted pours hide at most ~15% of a container; heavy occlusion is covered by the exact
+    ray-cast scenes of test_containers.py.)"""
+    checked = 0
+    for tracks, gt, demo in results.values():
+        cam = read_camera(demo)
+        shape = (cam.height, cam.width)
+        for k in range(tracks.n_frames):
+            sil = {r: _silhouette(cam, g["center"][k], g["axis"][k], max(g["outer_radius"], g["rim_radius"]),
+                                  g["height"], shape) for r, g in gt.items()}
+            (m_s, z_s), (m_t, z_t) = sil["source"], sil["target"]
+            far, m_far, m_near = ("target", m_t, m_s) if z_s < z_t else ("source", m_s, m_t)
+            if (m_far & m_near).sum() < 0.05 * m_far.sum():
+                continue
+            checked += 1
+            t = tracks.by_role(far)
+            if t.valid[k]:
+                assert np.linalg.norm(t.surface.center[k] - gt[far]["center"][k]) < 0.01, f"{demo.name} {k}"
+                assert np.degrees(axis_angle(t.surface.axis[k], gt[far]["axis"][k])) < 5, f"{demo.name} {k}"
+    assert checked > 0   # seed 0's pour hides ~12% of the bowl behind the cup
+
+
+def test_same_demo_same_tracks(sim_demos):
+    demo = sim_demos[0]
+    a, b = perceive_demo(demo, limit=20), perceive_demo(demo, limit=20)
+    for ta, tb in zip(a.tracks, b.tracks):
+        assert np.array_equal(ta.valid, tb.valid)
+        np.testing.assert_array_equal(ta.surface.center, tb.surface.center)
+        np.testing.assert_array_equal(ta.enclosing.radius, tb.enclosing.radius)

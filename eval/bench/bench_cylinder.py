@@ -8,10 +8,11 @@ Random clouds of N points (seeded): partial cylinder surfaces as a depth camera 
 Gaussian and uniform blobs.  Both fits start from the same PCA axis (no hint).  Per cloud:
 radius ratio new / BFGS and the time of each (the median of `--repeats` runs, robust to other
 processes on a shared core); the speed ratio is median BFGS time / median new time, measured
-in this one run.  The surface (least-squares) fit's time on the shells (no normals: three PCA starts) is reported
+in this one run (`new_cpu_ms_median`: the thread's CPU time, what one core spends even when
+other processes share it).  The surface (least-squares) fit's time on the shells (no normals: three PCA starts) is reported
 beside them.  Prints one
 JSON line; exit status 1 if a claim fails (new radius > BFGS by more than 0.5%, speed ratio
-below 10, or the new fit's median time above 2 ms).
+below 10, or the new fit's median wall-clock time above 2 ms).
 """
 
 from __future__ import annotations
@@ -45,12 +46,12 @@ def random_cloud(rng: np.random.Generator, n: int) -> tuple[np.ndarray, str]:
     return P @ R.T + rng.uniform(-1, 1, 3), str(kind)
 
 
-def timed(fn, repeats: int):
+def timed(fn, repeats: int, clock=time.perf_counter):
     times, out = [], None
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = clock()
         out = fn()
-        times.append(time.perf_counter() - t)
+        times.append(clock() - t)
     return out, float(np.median(times))
 
 
@@ -62,11 +63,13 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    ratios, t_bfgs, t_new, t_surf = [], [], [], []
+    ratios, t_bfgs, t_new, t_surf, t_cpu = [], [], [], [], []
     for _ in range(args.clouds):
         P, kind = random_cloud(rng, args.points)
         ref, tb = timed(lambda: fit_enclosing_cylinder_bfgs(P), 1)
         new, tn = timed(lambda: fit_enclosing_cylinder(P), args.repeats)
+        _, tc = timed(lambda: fit_enclosing_cylinder(P), args.repeats, time.thread_time)
+        t_cpu.append(tc)
         if kind == "shell":   # a surface fit only means something on a surface
             _, ts = timed(lambda: fit_surface_cylinder(P), 1)
             t_surf.append(ts)
@@ -80,10 +83,12 @@ def main() -> int:
         "radius_ratio_min": float(ratios.min()),
         "bfgs_ms_median": 1e3 * float(np.median(t_bfgs)), "new_ms_median": 1e3 * float(np.median(t_new)),
         "new_ms_p90": 1e3 * float(np.percentile(t_new, 90)),
+        "new_cpu_ms_median": 1e3 * float(np.median(t_cpu)),
         "speedup": float(np.median(t_bfgs) / np.median(t_new)),
         "surface_ms_median": 1e3 * float(np.median(t_surf)),
         "cpu": platform.processor() or platform.machine(),
         "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "load_avg_1min": os.getloadavg()[0],
     }
     res["ok"] = bool(res["radius_ratio_max"] <= 1.005 and res["speedup"] >= 10 and res["new_ms_median"] < 2.0)
     print(json.dumps(res))

@@ -8,8 +8,10 @@ frame, `ContainerPerception.step` = depth segmentation against the table plane (
 first, untimed frame), connected components, colour filter, back-projection, normals, surface
 and enclosing cylinder fits of every container, occlusion check and tracking.  Without --demo a
 4 s demo is recorded first (`lfd.sim.record.record_demo`, seed 0).  fps = 1 / median frame time
-(robust to other processes on a shared core); `fps_total_time` = frames / total time.  Prints
-one JSON line; exit status 1 below 60 fps.
+(robust to other processes on a shared core); `fps_total_time` = frames / total time;
+`fps_cpu_time` = 1 / median CPU time of the thread per frame (what one core spends, even when
+other processes share it; numpy runs single-threaded here).  Prints one JSON line with the
+1-minute load average; exit status 1 when fps (wall clock) is below 60.
 """
 
 from __future__ import annotations
@@ -48,15 +50,17 @@ def main() -> int:
         frames = list(iter_frames(demo, camera, args.frames + 1))
     perception = ContainerPerception(camera)
     perception.step(frames[0])                       # table plane fit: once per demo, untimed
-    times, n_obs = [], 0
+    times, cpu, n_obs = [], [], 0
     t_all = time.perf_counter()
     for f in frames[1:]:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.thread_time()
         n_obs += sum(o.valid for _, o in perception.step(f))
         times.append(time.perf_counter() - t)
+        cpu.append(time.thread_time() - c)
     total = time.perf_counter() - t_all
     res = {"frames": len(times), "size": f"{camera.width}x{camera.height}",
            "fps": 1.0 / float(np.median(times)), "fps_total_time": len(times) / total,
+           "fps_cpu_time": 1.0 / float(np.median(cpu)),
            "ms_median": 1e3 * float(np.median(times)), "ms_p90": 1e3 * float(np.percentile(times, 90)),
            "valid_containers_per_frame": n_obs / max(len(times), 1),
            "affinity": sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,

@@ -78,8 +78,8 @@ def min_enclosing_circle(
     """
     P = _check_2d(points)
     x, y = P[:, 0].copy(), P[:, 1].copy()
-    if support is None:   # warm start: the 3 points farthest from OpenCV's centre
-        (cx, cy), _ = cv2.minEnclosingCircle(P.astype(np.float32))
+    if support is None:   # warm start: the 3 points farthest from OpenCV's centre (of <= 1000)
+        (cx, cy), _ = cv2.minEnclosingCircle(P[:: max(1, len(P) // 1000)].astype(np.float32))
         d2 = (x - cx) ** 2 + (y - cy) ** 2
         sup: list[int] = sorted(set(np.argpartition(d2, -min(3, len(P)))[-3:].tolist()))
     else:

@@ -156,7 +156,9 @@ def dense_extent(s: np.ndarray, bin_width: float, min_share: float = 0.1) -> tup
     n_bins = max(1, int(np.ceil((hi - lo) / bin_width)))
     if n_bins < 3:
         return lo, hi
-    counts, edges = np.histogram(s, bins=n_bins, range=(lo, hi))
+    idx = np.minimum(((s - lo) * (n_bins / (hi - lo))).astype(np.intp), n_bins - 1)
+    counts = np.bincount(idx, minlength=n_bins)                # np.histogram, without its overhead
+    edges = lo + (hi - lo) * np.arange(n_bins + 1) / n_bins
     dense = counts >= min_share * _median(counts[counts > 0])
     k = int(np.clip(np.searchsorted(edges, _median(s)) - 1, 0, n_bins - 1))
     a = k
@@ -319,7 +321,8 @@ def fit_enclosing_cylinder(points: np.ndarray, axis_hint: np.ndarray | None = No
     starts = [_unit(np.asarray(axis_hint, dtype=np.float64))] if axis_hint is not None else list(vt)
     frames = [np.stack([*_perp_basis(a), a], axis=1) for a in starts]   # columns e1, e2, a0
     sub = XT[:, :: max(1, XT.shape[1] // 1000)]      # ranking the starts needs no more points
-    F = min(frames, key=lambda F: cv2.minEnclosingCircle((F[:, :2].T @ sub).T.astype(np.float32))[1])
+    F = frames[0] if len(frames) == 1 else min(
+        frames, key=lambda F: cv2.minEnclosingCircle((F[:, :2].T @ sub).T.astype(np.float32))[1])
     bound = np.inf if max_tilt is None else float(np.tan(max_tilt))   # |(u, v)| = tan(tilt)
     if bound == 0.0:   # axis fixed: the exact MEC of the projection is the whole answer
         c, r, _ = min_enclosing_circle(np.ascontiguousarray((F[:, :2].T @ XT).T))
@@ -384,7 +387,8 @@ def normals_axis(normals: np.ndarray, n_pairs: int = 64, tol: float = 0.1, seed:
         return np.linalg.eigh(NT @ NT.T)[1][:, 0]
     sub = NT[:, :: max(1, n // 500)]                          # (3, M)
     perp = (np.abs(A @ sub) < tol).astype(np.float64)         # (P, M)
-    S = np.einsum("pm,im,jm->pij", perp, sub, sub)            # (P, 3, 3) scatter of each set
+    outer = (sub[:, None, :] * sub[None, :, :]).reshape(9, -1)  # (9, M) n n^T per normal
+    S = (perp @ outer.T).reshape(-1, 3, 3)                    # (P, 3, 3) scatter of each set
     a = A[int(np.argmax(np.linalg.eigvalsh(S)[:, 1]))]
     wall = NT[:, np.abs(a @ NT) < 2 * tol]
     return np.linalg.eigh(wall @ wall.T)[1][:, 0] if wall.shape[1] >= MIN_POINTS else a
@@ -438,7 +442,9 @@ def _radius_mode(d: np.ndarray, min_scale: float) -> float:
     width = 2.0 * min_scale
     hi = float(np.percentile(d, 99))
     n = int(min(max(hi / width, 3), 1000))
-    counts, edges = np.histogram(d, bins=n, range=(0.0, hi))
+    idx = (d * (n / hi)).astype(np.intp)
+    counts = np.bincount(idx[idx < n], minlength=n)
+    edges = hi * np.arange(n + 1) / n
     smooth = np.convolve(counts, np.ones(3), mode="same")
     i = int(np.argmax(smooth))
     return float(0.5 * (edges[i] + edges[i + 1]))

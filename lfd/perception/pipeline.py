@@ -88,7 +88,7 @@ def check_frame(frame: Frame) -> str:
     if frame.rgb.shape[:2] != frame.depth.shape:
         return (f"rgb {frame.rgb.shape[1]}x{frame.rgb.shape[0]} and depth "
                 f"{frame.depth.shape[1]}x{frame.depth.shape[0]} differ in size")
-    if not np.any(np.isfinite(frame.depth) & (frame.depth > 0)):
+    if not np.any(frame.depth > 0):   # NaN > 0 is False: one pass finds any usable depth
         return "no valid depth (all zero or NaN)"
     return ""
 
@@ -131,7 +131,6 @@ class ContainerPerception:
         if reason:
             self.frame_reasons[frame.index] = reason
             return []
-        frame.depth = np.nan_to_num(frame.depth, nan=0.0, posinf=0.0, neginf=0.0)
         try:
             self.table = self._table(frame)
         except ValueError as exc:

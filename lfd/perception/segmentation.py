@@ -1,7 +1,7 @@
 """Container segmentation behind one interface, with a registry of backends.
 
-A segmenter maps (frame, text prompt) to an int32 label image: 0 = background, k > 0 = pixels of
-instance k (a binary mask is labels {0, 1}).  Connected components (`components.py`) split each
+A segmenter maps (frame, text prompt) to an integer label image (uint8 or int32): 0 =
+background, k > 0 = pixels of instance k (a binary mask is labels {0, 1}).  Connected components (`components.py`) split each
 label further, so a backend need not separate instances.
 
 Backends (`SEGMENTERS`, each built as `SEGMENTERS.get(name)(config, camera, source_dir)`):
@@ -15,7 +15,7 @@ Backends (`SEGMENTERS`, each built as `SEGMENTERS.get(name)(config, camera, sour
 Plugging in a learned, text-prompted segmenter (the thesis used CLIP-DINOiser, seed §6.1, whose
 weights cannot be fetched here, so no such backend ships): write a class with
 `__init__(self, cfg: SegmenterConfig, camera: CameraModel, source_dir: Path | None)` and
-`segment(self, frame: Frame, prompt: str) -> np.ndarray` (int32 labels as above), load its
+`segment(self, frame: Frame, prompt: str) -> np.ndarray` (integer labels as above), load its
 weights lazily in `__init__` (raise LfdUserError naming the `pip install` if missing), and
 register it: `SEGMENTERS.register("clip_dinoiser")(ClipDinoiserSegmenter)`.  Or run it offline
 and hand its masks to the `mask` backend.
@@ -23,7 +23,7 @@ and hand its masks to the `mask` backend.
     from lfd.perception.config import SegmenterConfig
     from lfd.perception.segmentation import SEGMENTERS
     seg = SEGMENTERS.get("depth")(SegmenterConfig(), camera, None)
-    labels = seg.segment(frame, "cup")          # (H, W) int32
+    labels = seg.segment(frame, "cup")          # (H, W) integer labels
 """
 
 from __future__ import annotations
@@ -110,8 +110,10 @@ class DepthSegmenter:
 
     def segment(self, frame: Frame, prompt: str) -> np.ndarray:
         h = self.heights(frame)
-        keep = (h > self.cfg.min_height) & (h < self.cfg.max_height) & (frame.depth > 0)
-        return keep.astype(np.int32)
+        # in C, one pass each (NaN depth gives NaN height, outside any range)
+        keep = cv2.inRange(h, self.cfg.min_height, self.cfg.max_height)
+        valid = cv2.threshold(np.ascontiguousarray(frame.depth, np.float32), 0.0, 1.0, cv2.THRESH_BINARY)[1]
+        return cv2.bitwise_and(keep, valid.astype(np.uint8))   # uint8 labels {0, 1}
 
 
 @SEGMENTERS.register("color")

@@ -36,7 +36,7 @@ def test_depth_backend_keeps_what_stands_on_the_table(camera, two_cups):
     seg = SEGMENTERS.get("depth")(SegmenterConfig(), camera, None)
     labels = seg.segment(two_cups, "cup")
     truth = _cylinder_pixels(camera, two_cups)
-    assert labels.dtype == np.int32 and set(np.unique(labels)) == {0, 1}
+    assert labels.dtype.kind in "iu" and set(np.unique(labels)) == {0, 1}
     # only the bottom 8 mm (min_height) of each cylinder is lost: > 90% of its pixels remain
     assert (labels.astype(bool) & truth).sum() > 0.9 * truth.sum()
     assert (labels.astype(bool) & ~truth).sum() == 0    # nothing of the table or the void

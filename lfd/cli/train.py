@@ -1,0 +1,34 @@
+"""`lfd train MODEL`: train one of lfd's models; each model's subcommand lives in its own module.
+
+    lfd train cvrzs --data /work/gen/oneshot9 --object pen --config train/cvrzs_small.yaml
+    lfd train cvrzs --help
+
+A model adds itself with one line in SUBCOMMANDS: name -> module defining `register(subparsers)`
+(which calls `set_defaults(func=run)`).  A module that is not there yet is skipped, so the verb
+works while other models are still being written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+
+# subcommand -> module; the order is the order shown in `lfd train --help`.
+SUBCOMMANDS: dict[str, str] = {
+    "cvrzs": "lfd.cli.train_cvrzs",
+    "detector": "lfd.cli.train_detector",
+    "prompt": "lfd.cli.train_prompt",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train a model (cvrzs grasp regressors, ...)", description=__doc__,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = p.add_subparsers(dest="train_model", metavar="MODEL")
+    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+    for module in SUBCOMMANDS.values():
+        try:
+            importlib.import_module(module).register(s)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:  # a real import error inside the subcommand module
+                raise

@@ -35,7 +35,7 @@ components:
 fit:
   depth_min: 0.1
   depth_max: 5.0
-  max_points: 2000             # surface fit
+  max_points: 1500             # surface fit
   max_points_enclosing: 6000
   max_enclosing_tilt_deg: 0.0  # 0: enclosing cylinder coaxial with the surface fit
   normal_step: 2

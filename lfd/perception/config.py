@@ -102,7 +102,7 @@ class ComponentsConfig:
 class FitConfig:
     depth_min: float = 0.1           # metres: valid depth range for back-projection
     depth_max: float = 5.0
-    max_points: int = 2000           # points per surface fit (evenly subsampled): noise averages as 1/sqrt(N)
+    max_points: int = 1500           # points per surface fit (evenly subsampled): noise averages as 1/sqrt(N)
     max_points_enclosing: int = 6000  # the enclosing fit covers these (a container is ~2-8k pixels)
     max_enclosing_tilt_deg: float = 0.0  # enclosing axis within this of the surface axis; 0 =
     #                                  coaxial: a one-sided view lets a free axis lean towards the

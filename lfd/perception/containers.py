@@ -6,6 +6,13 @@ masked depth is back-projected (seed §4.5, invalid depth out); components cover
 outside it) and for the image border; then both cylinders are fitted in the camera frame and
 moved to the world frame.  Problems give `valid=False` and a `reason`, never an exception.
 
+The surface fit (wall inliers, from `fit.max_points` points) gives the axis and radius; the dense
+extent of all the container's points along that axis gives centre and height (a bottle's wall
+is its body, its height includes the neck); a standing container's base cut off by the
+segmenter's height threshold is extended down to the table.  The enclosing cylinder holds all
+`fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
+the surface fit, since from one side a free enclosing axis leans towards the camera.
+
     from lfd.perception.containers import observe_frame
     obs = observe_frame(frame, labels, camera, cfg, table)     # list[ContainerObservation]
     [(o.valid, o.reason, o.surface and o.surface.radius) for o in obs]
@@ -18,7 +25,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from lfd.geometry.camera import backproject, depth_normals, transform_directions, transform_points
+from lfd.geometry.camera import backproject, depth_normals, transform_points
 from lfd.geometry.cylinder import (
     Cylinder,
     DegeneratePointsError,
@@ -161,7 +168,3 @@ def observe_frame(frame: Frame, components: list[Component], camera: CameraModel
             out.append(obs)
     return out
 
-
-def world_direction(camera: CameraModel, d: np.ndarray) -> np.ndarray:
-    T = camera.world_from_camera
-    return d if T is None else transform_directions(T, d)

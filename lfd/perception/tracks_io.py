@@ -10,7 +10,7 @@ radians, seconds.  Columns:
 | track_id, role | stable container id (0..), "source" (moves and tilts most), "target", "other" |
 | valid, reason | the fits are usable; "ok" or why not (occluded, image border, too few points, ...) |
 | n_points, area_px, occluded_share | 3D points used, mask pixels, share of the outline behind nearer surfaces |
-| center_x/y/z, axis_x/y/z, radius, height | THE cylinder: the surface fit (axis signs continuous, first up) |
+| center_x/y/z, axis_x/y/z, radius, height | THE cylinder: the surface fit (axis signs continuous, first up; radius at mid-height) |
 | surface_taper, surface_residual, surface_inlier_fraction | d radius / d axis, rms radial residual (m), share of points on the wall |
 | enclosing_center_x/y/z, enclosing_axis_x/y/z, enclosing_radius, enclosing_height, enclosing_residual | minimal enclosing cylinder of all the container's points |
 | smooth_center_x/y/z, smooth_axis_x/y/z | zero-phase Savitzky-Golay smoothed cylinder |

@@ -309,24 +309,46 @@ def fit_enclosing_cylinder(points: np.ndarray, axis_hint: np.ndarray | None = No
 
     Constraint generation: the axis tilt is searched (Nelder-Mead, `step` rad initial simplex,
     `xatol` rad tolerance, within `trust` rad per round) on a small working set of points, the
-    `n_start` farthest from the best principal direction (or `axis_hint`).  All points are then
+    `n_start` farthest from the start axis.  All points are then
     checked against the working set's circle and the `n_add` farthest outside join the set
     (the next round resumes with a `resume_step` simplex).  When none lies outside, the working
     set's local optimum is one of all points (the full objective is >= the working set's
     everywhere and equal there); Nelder-Mead is restarted once with a `restart_step` simplex,
     since it can stall on the kinks of a max.  The radius returned is the exact MEC radius of
     all points at the final axis (`circle.min_enclosing_circle`): it encloses every point.
+
+    The search starts at `axis_hint`, else at the first principal direction, as the seed's
+    does: the same objective from the same start ends in the same basin, lower.  A squat cloud's
+    first principal direction lies across it (a full cup shell 9 cm wide and 10 cm tall), so the
+    other two are tried as well when their plain enclosing circle is already smaller than that
+    result.  (Starting only at the direction with the smallest circle was worse than BFGS by up
+    to 9% on 1 of 150 random blobs: a small circle at the start is not a deep basin.)
+    `max_tilt` (rad) keeps the axis within that angle of its start, e.g. to keep a wide bowl's
+    cylinder upright rather than lying across it; 0 fixes the axis.
     """
     mean, XT, vt = check_points(points)
-    starts = [_unit(np.asarray(axis_hint, dtype=np.float64))] if axis_hint is not None else list(vt)
-    frames = [np.stack([*_perp_basis(a), a], axis=1) for a in starts]   # columns e1, e2, a0
-    sub = XT[:, :: max(1, XT.shape[1] // 1000)]      # ranking the starts needs no more points
-    F = frames[0] if len(frames) == 1 else min(
-        frames, key=lambda F: cv2.minEnclosingCircle((F[:, :2].T @ sub).T.astype(np.float32))[1])
-    bound = np.inf if max_tilt is None else float(np.tan(max_tilt))   # |(u, v)| = tan(tilt)
+    opts = (n_start, n_add, step, xatol, trust, max_rounds, restart_step, resume_step, start_tilt,
+            np.inf if max_tilt is None else float(np.tan(max_tilt)))   # |(u, v)| = tan(tilt)
+    if axis_hint is not None:
+        return _finish(mean, XT, *_enclose_from(XT, _unit(np.asarray(axis_hint, dtype=np.float64)), opts),
+                       "enclosing")
+    a, point, r = _enclose_from(XT, vt[0], opts)
+    for other in vt[1:]:
+        B = np.stack(_perp_basis(other), axis=1)
+        if cv2.minEnclosingCircle((B.T @ XT).T.astype(np.float32))[1] < r:   # a better basin there
+            a2, point2, r2 = _enclose_from(XT, other, opts)
+            if r2 < r:
+                a, point, r = a2, point2, r2
+    return _finish(mean, XT, a, point, r, "enclosing")
+
+
+def _enclose_from(XT: np.ndarray, a0: np.ndarray, opts) -> tuple[np.ndarray, np.ndarray, float]:
+    """(axis, point on it, exact radius) of the constraint-generation search from axis a0."""
+    n_start, n_add, step, xatol, trust, max_rounds, restart_step, resume_step, start_tilt, bound = opts
+    F = np.stack([*_perp_basis(a0), a0], axis=1)      # columns e1, e2, a0
     if bound == 0.0:   # axis fixed: the exact MEC of the projection is the whole answer
         c, r, _ = min_enclosing_circle(np.ascontiguousarray((F[:, :2].T @ XT).T))
-        return _finish(mean, XT, F[:, 2], F[:, :2] @ c, r, "enclosing")
+        return F[:, 2], F[:, :2] @ c, r
     XlT = F.T @ XT                                    # (3, N) local coordinates, start axis = z
     Xl = np.ascontiguousarray(XlT.T)                  # rows, for the working-set objective
     work = _farthest_T(XlT, n_start, start_tilt)
@@ -349,7 +371,7 @@ def fit_enclosing_cylinder(points: np.ndarray, axis_hint: np.ndarray | None = No
             restarted, r_best = True, min(r_w, r_best)
     sup = tuple(work[np.argsort(d[work])[-3:]].tolist())
     c, r, _ = min_enclosing_circle(np.ascontiguousarray(YT.T), support=sup)   # exact, all points
-    return _finish(mean, XT, F @ R[:, 2], F @ (R[:, :2] @ c), r, "enclosing")
+    return F @ R[:, 2], F @ (R[:, :2] @ c), r
 
 
 # --- surface fit: robust least squares on radial residuals ---------------------------------------

@@ -3,14 +3,14 @@
     lfd demo                 # writes ./lfd-demo/
     lfd demo --out /tmp/d --seed 3
 
-Now: records a scripted pouring demo and prints where it is and what it contains.  Later stages
-(dataset build, rerun file, pick and pour evaluations) join as they land.
+Now: records a scripted pouring demo, builds a LeRobot dataset from it (container cylinders,
+hand keypoints, state and action) and writes the episode as a rerun recording.  The pick and pour
+evaluations join as they land.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 from pathlib import Path
 
@@ -25,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=Path("lfd-demo"),
                    help="output folder (replaced if an earlier `lfd demo` made it)")
     p.add_argument("--seed", type=int, default=0, help="demo seed")
+    p.add_argument("--duration", type=float, default=None, help="demo length in seconds (default: from the seed)")
     p.set_defaults(func=run)
 
 
@@ -38,16 +39,26 @@ def _prepare(out: Path) -> None:
 
 
 def run(args) -> int:
+    from lfd.datasets.build import build_dataset
     from lfd.sim.record import record_demo
+    from lfd.viz.episode import log_episode
 
     out: Path = args.out
     _prepare(out)
-    print(f"[1/1] recording a scripted pour (seed {args.seed}) ...")
-    summary = record_demo(out / "demo", seed=args.seed, progress=True)
-    print(json.dumps(summary, indent=1))
-    files = sorted(p.relative_to(out) for p in (out / "demo").iterdir())
-    print(f"\ndemo folder: {(out / 'demo').resolve()}")
-    for f in files:
-        print(f"  {f}")
-    print("format: datasets/README.md; ground truth in groundtruth.json (for tests, not policies)")
+    demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"
+    print(f"[1/3] recording a scripted pour (seed {args.seed}) ...")
+    summary = record_demo(demo, seed=args.seed, duration=args.duration, progress=True)
+    print(f"      {summary['frames']} frames, '{summary['task']}', material in target at the end: "
+          f"{summary['final_counts']['target']}/{summary['n_material']}")
+    print("[2/3] building a LeRobot dataset from it ...")
+    built = build_dataset([demo], ds, repo_id="lfd/demo")
+    q = built["report"][0]
+    print(f"      {built['frames']} frames; source cylinder valid in {q['source_valid_share']:.0%} of frames, "
+          f"target in {q['target_valid_share']:.0%}")
+    print("[3/3] writing the episode as a rerun recording ...")
+    log_episode(ds, 0, save=rrd)
+    print(f"\noutputs in {out.resolve()}:")
+    print(f"  {demo}/      demo folder (format: datasets/README.md)")
+    print(f"  {ds}/   LeRobot v3 dataset: lfd dataset info {ds}")
+    print(f"  {rrd}  view it with: rerun {rrd}")
     return 0

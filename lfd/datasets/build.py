@@ -25,11 +25,12 @@ import numpy as np
 from lfd import constants as C
 from lfd.datasets.calibration import write_dataset_calibration
 from lfd.datasets.extract import EpisodeData, ExtractOptions, extract_episode
-from lfd.datasets.features import build_features
+from lfd.datasets.features import build_features, depth_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
 
 BUILD_FILE = "meta/lfd_build.json"
+QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
 
 
 def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
@@ -101,16 +102,32 @@ def episode_hash(ep: EpisodeData) -> str:
     return h.hexdigest()[:16]
 
 
+def _wait_for_encoder(ds, limit: int) -> None:
+    """Back-pressure for lerobot's streaming encoder, which drops a frame when its queue is full
+    (it is built for live recording; an offline build must never lose frames).  Reads the
+    encoder's queues (lerobot 0.6.1 internals)."""
+    import time
+
+    enc = getattr(getattr(ds, "writer", None), "_streaming_encoder", None)
+    if enc is not None and not getattr(enc, "_episode_active", True):
+        return  # queues are made by the episode's first frame
+    queues = list(getattr(enc, "_frame_queues", {}).values())
+    if not queues:
+        raise RuntimeError("lerobot's streaming encoder queues not found (lerobot internals changed?); "
+                           "refusing to build: frames could be dropped silently")
+    while any(q.qsize() >= limit for q in queues):
+        time.sleep(0.002)
+
+
 def _write(sources, files, tmp: Path, plan: dict, progress: bool) -> list[dict]:
-    from lerobot.configs.video import DepthEncoderConfig
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
     from tqdm import tqdm
 
     first = sources[0]
     feats = build_features(first.width, first.height, first.has_depth)
     ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
-                               use_videos=True, streaming_encoding=True,
-                               depth_encoder=DepthEncoderConfig(depth_min=0.05, depth_max=4.0))
+                               use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
+                               depth_encoder=depth_encoder())
     report = []
     bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
     for idx, (src, f) in enumerate(zip(sources, files)):
@@ -121,6 +138,7 @@ def _write(sources, files, tmp: Path, plan: dict, progress: bool) -> list[dict]:
             if src.has_depth:
                 frame[C.OBS_DEPTH] = np.nan_to_num(depth, nan=0.0)[..., None]
                 frame[C.OBS_STATE], frame[C.ACTION] = ep.state[i], ep.action[i]
+            _wait_for_encoder(ds, QUEUE - 2)
             ds.add_frame(frame)
             bar.update()
         ds.save_episode()

@@ -46,7 +46,7 @@ def _log_cylinders(rr, state: np.ndarray) -> dict[str, np.ndarray]:
         cyls[role] = c
         rr.log(path, rr.Cylinders3D(lengths=[height], radii=[radius], centers=[centre],
                                     quaternions=[_quat_z_to(axis)], colors=[ROLE_COLOURS[role]],
-                                    fill_mode="wireframe", labels=[role]))
+                                    fill_mode=rr.components.FillMode.MajorWireframe, labels=[role]))
     return cyls
 
 
@@ -115,7 +115,7 @@ def log_episode(root: str | Path, episode: int, save: str | Path | None = None, 
         raise LfdUserError(f"{root}: --episode {episode} out of range; the dataset has {ds.meta.total_episodes}")
     ds = LeRobotDataset(ds.repo_id, root=root, episodes=[episode], video_backend="pyav")
     cal = read_dataset_calibration(root, episode).get(C.CAMERA_NAME)
-    rr.init(f"lfd/{Path(root).name}/episode_{episode}", spawn=spawn)
+    rr.init(f"lfd-{Path(root).name}-episode-{episode}", spawn=spawn)
     if save:
         rr.save(str(save))
     rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)

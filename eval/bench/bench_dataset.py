@@ -1,0 +1,60 @@
+"""Dataset build speed: a 10 s, 30 fps, 640x480 RGB-D demo through `lfd dataset build`, against
+lerobot writing the same frames (RGB + depth videos, no perception) in the same run.
+
+    MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py [--hands]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+
+def lerobot_only(demo: Path, out: Path) -> float:
+    """Baseline: the same images and depth through LeRobotDataset, no extraction."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from lfd import constants as C
+    from lfd.datasets.build import QUEUE, _wait_for_encoder
+    from lfd.datasets.features import build_features, depth_encoder
+    from lfd.datasets.sources import open_source
+
+    t0 = time.perf_counter()
+    src = open_source(demo)
+    feats = {k: v for k, v in build_features(src.width, src.height, True).items() if k in (C.OBS_IMAGE, C.OBS_DEPTH)}
+    ds = LeRobotDataset.create("bench/raw", fps=int(src.fps), features=feats, root=out, use_videos=True,
+                               streaming_encoding=True, encoder_queue_maxsize=QUEUE, depth_encoder=depth_encoder())
+    for rgb, depth in src.frames():
+        _wait_for_encoder(ds, QUEUE - 2)  # lerobot drops frames when its queue is full
+        ds.add_frame({C.OBS_IMAGE: rgb, C.OBS_DEPTH: depth[..., None], "task": "pour"})
+    ds.save_episode()
+    ds.finalize()
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--hands", action="store_true", help="also run MediaPipe hands (the build default)")
+    args = ap.parse_args()
+    from lfd.datasets.build import build_dataset
+    from lfd.datasets.extract import ExtractOptions
+    from lfd.sim.record import record_demo
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        record_demo(tmp / "demo", seed=1, duration=10.0)
+        base = lerobot_only(tmp / "demo", tmp / "raw")
+        t0 = time.perf_counter()
+        build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=args.hands), progress=False)
+        ours = time.perf_counter() - t0
+        shutil.rmtree(tmp / "ds")
+    print(f"lerobot alone (RGB + depth videos, no perception): {base:.1f} s for 10 s of demo")
+    print(f"lfd dataset build ({'with' if args.hands else 'without'} hands): {ours:.1f} s "
+          f"= {10.0 / ours:.2f}x real time, {ours / base:.2f}x the lerobot-only time")
+
+
+if __name__ == "__main__":
+    main()

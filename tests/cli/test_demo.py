@@ -1,0 +1,29 @@
+"""`lfd demo` runs the whole pipeline that exists and leaves its outputs where it says."""
+
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+from lfd.cli.main import main
+from tests.conftest import venv_tool
+
+
+@pytest.mark.slow
+def test_demo_end_to_end(tmp_path, capsys):
+    out = tmp_path / "demo_out"
+    assert main(["demo", "--out", str(out), "--duration", "3"]) == 0
+    printed = capsys.readouterr().out
+    assert (out / "demo" / "rgb.mp4").is_file() and (out / "dataset" / "meta" / "info.json").is_file()
+    assert str(out / "episode_0.rrd") in printed
+    verify = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(out / "episode_0.rrd")], capture_output=True)
+    assert verify.returncode == 0
+    assert main(["demo", "--out", str(out), "--duration", "3"]) == 0  # replaces its own earlier output
+
+
+def test_demo_refuses_a_foreign_folder(tmp_path, capsys):
+    (tmp_path / "mine.txt").write_text("keep")
+    assert main(["demo", "--out", str(tmp_path)]) == 2
+    assert "not made by `lfd demo`" in capsys.readouterr().err
+    assert (tmp_path / "mine.txt").read_text() == "keep"

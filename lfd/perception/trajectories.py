@@ -17,7 +17,8 @@ Conventions (frame t at time t / fps; world frame, metres, radians):
 What a cylinder cannot observe: rotation about its own axis (a symmetric cylinder looks the same
 after any spin about it), so rotvec is always perpendicular to the axis and a container's spin
 (a handle swinging round) is lost; nor which end is the opening (the sign of the axis is fixed
-by continuity from the first frame, assumed upright).
+by continuity from the first frame, assumed upright, so across a gap of invalid frames in which
+the container turns by more than 90 degrees the sign, and with it tilt > 90 deg, is a guess).
 
     import numpy as np
     from lfd.perception.trajectories import trajectory

@@ -150,22 +150,35 @@ def write_demo(folder: Path, frames: list[Frame], cam: CameraModel) -> Path:
 
 # --- sim demos (MuJoCo) ----------------------------------------------------------------------------
 
-SIM_SEEDS = {0: "cup_small -> bowl", 11: "bottle -> cup_large", 3: "bowl -> cup_large"}
+# name -> (seed, camera distance to the look-at point in metres; None = the sim's default ~0.74 m)
+SIM_DEMOS = {"seed0": (0, None), "seed11": (11, None), "seed3": (3, None),
+             "seed4_near": (4, 0.5), "seed11_far": (11, 1.0)}
 SIM_DURATION = 4.0   # seconds: lift, tilt, hold and return compressed; enough frames for medians
 
 
+def sim_camera(distance: float | None):
+    """The sim's camera moved along its line of sight to `distance` metres from the look-at."""
+    from lfd.sim.camera import CameraConfig
+
+    cfg = CameraConfig()
+    if distance is None:
+        return None
+    pos, look = np.asarray(cfg.position), np.asarray(cfg.lookat)
+    pos = look + (pos - look) * distance / np.linalg.norm(pos - look)
+    return CameraConfig(position=tuple(pos.tolist()), lookat=cfg.lookat)
+
+
 @pytest.fixture(scope="session")
-def sim_demos(tmp_path_factory) -> dict[int, Path]:
-    """Short demos recorded by `lfd sim record-demo` (its Python API), one per seed."""
+def sim_demos(tmp_path_factory) -> dict[str, Path]:
+    """Short demos recorded by `lfd sim record-demo` (its Python API), camera 0.5-1.0 m away."""
     pytest.importorskip("mujoco")
     os.environ.setdefault("MUJOCO_GL", "egl")
     from lfd.sim.record import record_demo
 
     root = tmp_path_factory.mktemp("sim_demos")
-    out = {}
-    for seed in SIM_SEEDS:
-        out[seed] = Path(record_demo(root / f"seed{seed}", seed=seed, duration=SIM_DURATION)["out"])
-    return out
+    return {name: Path(record_demo(root / name, seed=seed, duration=SIM_DURATION,
+                                   camera=sim_camera(dist))["out"])
+            for name, (seed, dist) in SIM_DEMOS.items()}
 
 
 TWO_CUPS = Scene([Cyl((0.42, 0.05, TABLE_Z)), Cyl((0.60, 0.0, TABLE_Z), radius=0.058, height=0.12, rgb=(40, 80, 220))])

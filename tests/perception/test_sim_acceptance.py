@@ -16,6 +16,7 @@ from lfd.geometry.camera import project, transform_points
 from lfd.geometry.rotations import axis_angle
 from lfd.perception.frames import read_camera
 from lfd.perception.pipeline import perceive_demo
+from tests.perception.conftest import SIM_DEMOS
 
 pytestmark = pytest.mark.slow
 
@@ -38,7 +39,7 @@ def ground_truth(demo):
 
 @pytest.fixture(scope="module")
 def results(sim_demos):
-    return {seed: (perceive_demo(demo), ground_truth(demo), demo) for seed, demo in sim_demos.items()}
+    return {name: (perceive_demo(demo), ground_truth(demo), demo) for name, demo in sim_demos.items()}
 
 
 def errors(track, g):
@@ -54,15 +55,18 @@ def errors(track, g):
     }
 
 
-@pytest.mark.parametrize("seed", [0, 11, 3])
-def test_cylinders_match_ground_truth(results, seed):
-    tracks, gt, _ = results[seed]
+@pytest.mark.parametrize("name", list(SIM_DEMOS))
+def test_cylinders_match_ground_truth(results, name):
+    tracks, gt, _ = results[name]
     assert {t.role for t in tracks.tracks} == {"source", "target"}
     for role in ("source", "target"):
         t = tracks.by_role(role)
         err = errors(t, gt[role])
-        label = f"seed {seed} {role} ({gt[role]['name']})"
-        assert t.valid.mean() >= 0.8, f"{label}: valid in {t.valid.mean():.0%} of frames"
+        label = f"{name} {role} ({gt[role]['name']})"
+        # at 0.5 m the lifted source leaves the image: those frames are flagged, not fitted
+        lost = sum(r.startswith("touches the image border") for r in t.reason) / len(t.reason)
+        assert t.valid.mean() >= 0.8 - lost, f"{label}: valid in {t.valid.mean():.0%} of frames"
+        assert t.valid.mean() >= 0.5, label
         assert np.median(err["centre"]) <= 0.005, label
         assert np.median(err["axis_deg"]) <= 3.0, label
         assert np.median(err["surface_radius"]) <= 0.03, label
@@ -76,10 +80,17 @@ def test_invalid_frames_hold_no_cylinder_and_the_source_tilts(results):
             assert np.isnan(t.surface.center[bad]).all() and np.isnan(t.enclosing.radius[bad]).all()
             assert all(r != "ok" for r, b in zip(t.reason, bad) if b)
         src = tracks.by_role("source")
-        true_max = np.degrees(np.arccos(np.clip(gt["source"]["axis"][:, 2], -1, 1))).max()
-        seen_max = np.degrees(np.nanmax(src.trajectory.tilt))
-        # the script tilts 110-150 deg: sign continuity must carry the axis past 90 deg
-        assert true_max > 100 and abs(seen_max - true_max) < 3
+        true_tilt = np.degrees(np.arccos(np.clip(gt["source"]["axis"][:, 2], -1, 1)))
+        seen = np.degrees(src.trajectory.tilt)
+        if src.valid.all():
+            # seen throughout, sign continuity carries the axis past 90 deg (the script tilts
+            # 110-150 deg): the tilt is signed right
+            assert true_tilt.max() > 100 and abs(np.nanmax(seen) - true_tilt.max()) < 3
+        else:
+            # across a gap of > 90 deg of turn (at 0.5 m the source leaves the image) no
+            # cylinder can tell its ends apart: only the sign-free tilt is defined
+            fold = lambda t: np.minimum(t, 180 - t)
+            assert np.nanmax(np.abs(fold(seen[src.valid]) - fold(true_tilt[src.valid]))) < 3
 
 
 def _silhouette(cam, centre, axis, radius, height, shape):
@@ -125,7 +136,7 @@ def test_partly_hidden_containers_are_flagged_or_still_right(results):
 
 
 def test_same_demo_same_tracks(sim_demos):
-    demo = sim_demos[0]
+    demo = sim_demos["seed0"]
     a, b = perceive_demo(demo, limit=20), perceive_demo(demo, limit=20)
     for ta, tb in zip(a.tracks, b.tracks):
         assert np.array_equal(ta.valid, tb.valid)

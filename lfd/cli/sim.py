@@ -13,6 +13,8 @@ from pathlib import Path
 
 from lfd.errors import LfdUserError
 
+RECORDABLE = ("pour", "panda_pour")  # scenes with a source and a target container for the demonstrator
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sim", help="MuJoCo world: record scripted demos, list scenes",
@@ -67,6 +69,8 @@ def run_record(args) -> int:
     from lfd.sim.scenes import SCENES
 
     SCENES.get(args.scene)
+    if args.scene not in RECORDABLE:
+        raise LfdUserError(f"--scene {args.scene}: has no scripted pour to record; use one of {', '.join(RECORDABLE)}")
     for name, reg in ((args.source, CONTAINERS), (args.target, CONTAINERS), (args.material, MATERIALS)):
         if name is not None:
             reg.get(name)

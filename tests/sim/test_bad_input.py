@@ -12,6 +12,7 @@ from lfd.cli.main import main
 
 @pytest.mark.parametrize("args, needle", [
     (["--scene", "pur"], "unknown scene 'pur'"),
+    (["--scene", "workspace"], "no scripted pour"),
     (["--source", "mug"], "unknown container 'mug'"),
     (["--material", "sand"], "unknown material 'sand'"),
     (["--width", "0"], "must be positive"),

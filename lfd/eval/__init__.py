@@ -1,0 +1,1 @@
+"""Evaluation: runners (`pour`), pure metrics (`metrics`) and result tables (`tables`)."""

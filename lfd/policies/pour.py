@@ -1,0 +1,238 @@
+"""One-shot pouring from a LeRobot dataset episode: perceive, align (§6.2), plan the replay (§6.3).
+
+    from lfd.policies.pour import load_demo, observe, PourPolicy
+    demo = load_demo("outputs/pour/ds_beads", episode=0)
+    live = observe(rgb, depth_m, demo.camera)            # cylinders of the live scene, world frame
+    plans = PourPolicy(demo).plan(live)                   # grasp candidates, best first
+    plans[0].tcp, plans[0].grip                           # TCP poses (Pose) and gripper (1 open) per tick
+
+Conventions: world frame (z up), metres, radians; one tick = one demo frame (1 / fps s).  A source
+pose is (centre of its cylinder, rotation); the rotation starts as identity (upright; a cylinder's
+spin about its axis is unobservable, so the grasp fixes it) and composes the demo's rotation
+vectors on the left (`action` rotvec t: world-frame rotation from frame t to t + 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lfd.geometry.camera import backproject
+from lfd.perception.frames import CameraModel, Frame
+
+# Plan timing (seconds) and geometry (metres): why each value is what it is.
+APPROACH_S, DESCEND_S, CLOSE_S, LIFT_S, CARRY_S, LOWER_S, SETTLE_S = 2.0, 1.0, 0.6, 1.0, 1.6, 1.0, 1.5
+PREGRASP_UP = 0.10       # above the grasp before descending: clears the rim with open fingers
+GRASP_DEPTH = 0.015      # TCP below the rim: the pads' centre sits on the wall's top 3 cm
+FINGER_INSET = 0.002     # rim pinch: TCP this far inside the outer surface (half a thin wall)
+CARRY_UP = 0.20          # source base above the table while carried: clears a 17 cm bottle
+MAX_OPENING = 0.08       # Panda fingers fully open
+WHOLE_TOP_MAX = 0.5 * MAX_OPENING - 0.008   # a top radius below this is grasped whole (a bottle neck)
+TOP_SLAB = 0.02          # top radius from points in the top 2 cm of the cylinder
+
+
+@dataclass(frozen=True)
+class Cyl:
+    """A live or demo container cylinder (world frame)."""
+    center: np.ndarray
+    axis: np.ndarray
+    radius: float
+    height: float
+    top_radius: float = np.nan   # outer radius of the top (rim or neck), from the points
+
+    @property
+    def top(self) -> np.ndarray:
+        return self.center + 0.5 * self.height * self.axis
+
+
+@dataclass
+class DemoRef:
+    """What a policy reads from one dataset episode (no simulator truth)."""
+    source: Cyl                  # first frame
+    target: Cyl
+    displacement: np.ndarray     # (T, 3) action translation, m
+    rotvec: np.ndarray           # (T, 3) action rotation vector, rad
+    fps: float
+    camera: CameraModel
+    first_rgb: np.ndarray        # (H, W, 3) uint8, for retrieval (baseline)
+    name: str = ""
+
+
+def _cyl(row: np.ndarray) -> Cyl:
+    return Cyl(row[0:3].astype(float), row[3:6].astype(float), float(row[6]), float(row[7]))
+
+
+def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) -> DemoRef:
+    """State of frame 0, actions and the first RGB frame of one episode of an lfd dataset."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from lfd import constants as C
+    from lfd.datasets.calibration import read_dataset_calibration
+
+    root = Path(root)
+    ds = LeRobotDataset(repo_id or f"lfd/{root.name}", root=root, video_backend="pyav", episodes=[episode])
+    h = ds.hf_dataset.with_format("numpy")
+    ep = np.asarray(h["episode_index"]) == episode
+    state = np.stack(h[C.OBS_STATE])[ep]    # (T, 18)
+    action = np.stack(h[C.ACTION])[ep]      # (T, 6)
+    first = ds[0][C.OBS_IMAGE]              # (3, H, W) float in [0, 1]
+    rgb = (np.asarray(first).transpose(1, 2, 0) * 255).round().astype(np.uint8)
+    camera = next(iter(read_dataset_calibration(root, episode).values()))
+    return DemoRef(_cyl(state[0, :9]), _cyl(state[0, 9:]), action[:, :3].astype(float),
+                   action[:, 3:].astype(float), float(ds.fps), camera, rgb, f"{root.name}#{episode}")
+
+
+def top_radius(points: np.ndarray, cyl: Cyl) -> float:
+    """Largest radial distance of the points within the top TOP_SLAB of a cylinder (m): the rim's
+    (or a bottle neck's) outer radius, which the body's cylinder fit does not tell."""
+    rel = points - cyl.center
+    s = rel @ cyl.axis
+    radial = np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
+    near = (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01)
+    if near.sum() < 10:
+        return cyl.radius
+    return float(np.percentile(radial[near], 98))
+
+
+def observe(rgb: np.ndarray, depth: np.ndarray, camera: CameraModel, cfg=None) -> list[Cyl]:
+    """Container cylinders of one live RGB-D frame (perception's surface fit, world frame)."""
+    from lfd.perception.pipeline import ContainerPerception
+
+    perc = ContainerPerception(camera, cfg)
+    perc.step(Frame(0, rgb, depth.astype(np.float32)))
+    tracks = perc.finish()
+    pts_cam, _ = backproject(depth, camera.K, depth_min=0.05, depth_max=camera.depth_max)
+    T = camera.world_from_camera
+    pts = pts_cam @ T[:3, :3].T + T[:3, 3]
+    out = []
+    for tr in tracks.tracks:
+        if not tr.valid[0]:
+            continue
+        s = tr.surface
+        c = Cyl(s.center[0], s.axis[0] / np.linalg.norm(s.axis[0]), float(s.radius[0]), float(s.height[0]))
+        out.append(Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c)))
+    return out
+
+
+def match_roles(live: list[Cyl], demo: DemoRef) -> tuple[Cyl, Cyl]:
+    """(source, target) among the live cylinders: the pair whose sizes best match the demo's
+    source and target (sum of |log ratio| of radius and height).  Rule stated in eval/README."""
+    if len(live) < 2:
+        raise ValueError(f"live observation has {len(live)} container(s); need a source and a target")
+
+    def cost(c: Cyl, d: Cyl) -> float:
+        return abs(np.log(c.radius / d.radius)) + abs(np.log(c.height / d.height))
+
+    pairs = [(i, j) for i in range(len(live)) for j in range(len(live)) if i != j]
+    i, j = min(pairs, key=lambda p: cost(live[p[0]], demo.source) + cost(live[p[1]], demo.target))
+    return live[i], live[j]
+
+
+def reference_path(start: np.ndarray, disp: np.ndarray, rotvec: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Source centres (T, 3) and rotations (T, 3, 3) from integrating the actions from `start`
+    (§6.3: the demo's velocities and rotational changes, replayed)."""
+    from scipy.spatial.transform import Rotation
+
+    n = len(disp)
+    centres = start + np.vstack([np.zeros(3), np.cumsum(disp[:-1], axis=0)])
+    rots = [np.eye(3)]
+    for rv in rotvec[:-1]:
+        rots.append(Rotation.from_rotvec(rv).as_matrix() @ rots[-1])
+    return centres.reshape(n, 3), np.stack(rots)
+
+
+def aligned_start(src: Cyl, tgt: Cyl, demo: DemoRef) -> np.ndarray:
+    """§6.2: where the source centre must start so that it stands to the target as in the demo's
+    first frame.  xy: the demo's offset; z: the live source's own centre height (both containers
+    stand on the table, so the demo's z offset only reflects the two containers' sizes)."""
+    offset = demo.source.center - demo.target.center
+    return np.array([tgt.center[0] + offset[0], tgt.center[1] + offset[1], src.center[2]])
+
+
+@dataclass
+class PourPlan:
+    """TCP poses and gripper commands per tick, and the reference source path being replayed."""
+    tcp: list                    # list[Pose]
+    grip: np.ndarray             # (N,) 1 open, 0 closed
+    phase: list[str]             # (N,) phase name per tick
+    replay_from: int             # tick index where the demo replay starts
+    reference: np.ndarray        # (T, 3) planned source centres during the replay
+    grasp: str = ""
+    info: dict = field(default_factory=dict)
+
+
+def grasp_candidates(src: Cyl, towards: np.ndarray) -> list[tuple[str, "object"]]:
+    """TCP poses in the source's frame (origin at its cylinder centre, world-aligned axes), best first.
+
+    Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
+    wider one is pinched at its rim (one finger inside, one outside).  Pinch points lie on the
+    side perpendicular to the pour direction `towards`, with either hand yaw: the pour's tilt is
+    then a roll about the finger axis, which the Panda's wrist reaches for pours away from and
+    towards its base (checked by IK in the evaluation, which takes the first reachable one).
+    """
+    from lfd.sim.panda import Pose   # Pose is a plain value type; the policy computes no physics
+
+    d = np.array([towards[0], towards[1], 0.0])
+    d /= np.linalg.norm(d)
+    a = np.cross([0.0, 0.0, 1.0], d)
+    z = np.array([0.0, 0.0, -1.0])
+    top_z = 0.5 * src.height - GRASP_DEPTH
+    r_top = src.top_radius if np.isfinite(src.top_radius) else src.radius
+    whole = r_top < WHOLE_TOP_MAX
+    out = []
+    for side in (-1.0, 1.0):
+        for yaw in (1.0, -1.0):
+            y = yaw * a
+            R = np.stack([np.cross(y, z), y, z], axis=1)
+            p = np.array([0.0, 0.0, top_z]) + (0.0 if whole else side * (r_top - FINGER_INSET)) * a
+            out.append((f"{'whole' if whole else 'rim'} side{side:+.0f} yaw{yaw:+.0f}", Pose(p, R)))
+        if whole:
+            break
+    return out
+
+
+class PourPolicy:
+    """Plans the pour of `demo` for a live observation; `align=False` is the baseline's replay
+    relative to the grasped object alone."""
+
+    def __init__(self, demo: DemoRef, align: bool = True) -> None:
+        self.demo, self.align = demo, align
+
+    def plan(self, live: list[Cyl], home_tcp) -> list[PourPlan]:
+        src, tgt = match_roles(live, self.demo)
+        start = aligned_start(src, tgt, self.demo) if self.align else src.center.copy()
+        centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec)
+        towards = tgt.center - start if self.align else self.demo.target.center - self.demo.source.center
+        plans = []
+        for name, grasp in grasp_candidates(src, towards):
+            plans.append(self._plan_for(src, start, centres, rots, grasp, home_tcp, name))
+            plans[-1].info.update(source=src, target=tgt, start=start)
+        return plans
+
+    def _plan_for(self, src: Cyl, start, centres, rots, grasp, home_tcp, name: str) -> PourPlan:
+        from lfd.sim.panda import Pose, interpolate
+
+        fps = self.demo.fps
+        n = lambda s: max(2, int(round(s * fps)))  # noqa: E731 - ticks of a phase
+        at = lambda c, R=np.eye(3): Pose(c, R).compose(grasp)  # noqa: E731 - TCP for a source pose
+        up = np.array([0.0, 0.0, CARRY_UP])
+        g0 = at(src.center)
+        segs = [("approach", interpolate(home_tcp, at(src.center + [0, 0, PREGRASP_UP]), n(APPROACH_S)), 1.0),
+                ("descend", interpolate(at(src.center + [0, 0, PREGRASP_UP]), g0, n(DESCEND_S)), 1.0),
+                ("close", [g0] * n(CLOSE_S), 0.0),
+                ("lift", interpolate(g0, at(src.center + up), n(LIFT_S)), 0.0),
+                ("carry", interpolate(at(src.center + up), at(start + up), n(CARRY_S)), 0.0),
+                ("lower", interpolate(at(start + up), at(start), n(LOWER_S)), 0.0)]
+        tcp, grip, phase = [], [], []
+        for label, poses, g in segs:
+            tcp += poses
+            grip += [g] * len(poses)
+            phase += [label] * len(poses)
+        replay_from = len(tcp)
+        tcp += [at(c, R) for c, R in zip(centres, rots)]
+        tcp += [tcp[-1]] * n(SETTLE_S)
+        grip += [0.0] * (len(tcp) - len(grip))
+        phase += ["replay"] * len(centres) + ["settle"] * n(SETTLE_S)
+        return PourPlan(tcp, np.array(grip), phase, replay_from, centres, name)

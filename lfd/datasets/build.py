@@ -3,8 +3,10 @@
     from lfd.datasets.build import build_dataset
     build_dataset(["demos/s0", "demos/s1"], "datasets/pour", repo_id="lfd/pour", workers=2)
 
-Two stages.  Extraction (perception, hands) runs per episode, in `workers` processes, and caches
-each episode's arrays in `<ROOT>.lfd-build/` as it finishes.  Writing goes through lerobot's own
+Two stages per episode.  Extraction (perception, hands) caches each episode's arrays in
+`<ROOT>.lfd-build/` as it finishes; with `--workers N > 1` it runs for all episodes in N processes
+first, with one worker it runs just before each episode is written and hands over its decoded
+frames, so they are decoded once.  Writing goes through lerobot's own
 `LeRobotDataset` (create, add_frame, save_episode, finalize) in input order into
 `.<ROOT>.partial/`, which is renamed to ROOT only when complete: the result does not depend on the
 number of workers, and `--resume` after an interruption (kill -9 included) reuses the cached
@@ -31,6 +33,7 @@ from lfd.errors import LfdUserError
 
 BUILD_FILE = "meta/lfd_build.json"
 QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
+KEEP_FRAMES = 900  # a single-worker build keeps an episode's decoded frames up to this length (~2 GB at 640x480)
 
 
 def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
@@ -75,23 +78,21 @@ def _extract_to(args: tuple[str, str, ExtractOptions]) -> str:
     return dest
 
 
-def _extract_all(sources, cache: Path, opts: ExtractOptions, workers: int, progress: bool) -> list[Path]:
+def _cache_files(sources, cache: Path) -> list[Path]:
+    return [cache / f"episode_{i:06d}.npz" for i in range(len(sources))]
+
+
+def _extract_parallel(sources, files, opts: ExtractOptions, workers: int, progress: bool) -> None:
+    """All missing episodes in `workers` processes (each caches its result as it finishes)."""
     from tqdm import tqdm
 
-    files = [cache / f"episode_{i:06d}.npz" for i in range(len(sources))]
     todo = [(str(s.path), str(f), opts) for s, f in zip(sources, files) if not f.exists()]
     frames = {str(s.path): s.n_frames for s in sources}
     bar = tqdm(total=sum(frames[t[0]] for t in todo), unit="frame", desc="extract", disable=not progress)
-    if workers <= 1:
-        for job in todo:
-            _extract_to(job)
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for job, _ in zip(todo, pool.map(_extract_to, todo)):
             bar.update(frames[job[0]])
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for job, _ in zip(todo, pool.map(_extract_to, todo)):
-                bar.update(frames[job[0]])
     bar.close()
-    return files
 
 
 def episode_hash(ep: EpisodeData) -> str:
@@ -119,34 +120,57 @@ def _wait_for_encoder(ds, limit: int) -> None:
         time.sleep(0.002)
 
 
-def _write(sources, files, tmp: Path, plan: dict, progress: bool) -> list[dict]:
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-    from tqdm import tqdm
+class _Writer:
+    """lerobot's LeRobotDataset in write mode, fed one episode at a time in input order."""
 
-    first = sources[0]
-    feats = build_features(first.width, first.height, first.has_depth)
-    ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
-                               use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
-                               depth_encoder=depth_encoder())
-    report = []
-    bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
-    for idx, (src, f) in enumerate(zip(sources, files)):
-        ep = EpisodeData.load(f)
-        task = plan["task"] or src.task or "demonstration"
-        for i, (rgb, depth) in enumerate(src.frames()):
+    def __init__(self, sources, tmp: Path, plan: dict, progress: bool) -> None:
+        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+        from tqdm import tqdm
+
+        first = sources[0]
+        feats = build_features(first.width, first.height, first.has_depth)
+        self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
+                                        use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
+                                        depth_encoder=depth_encoder())
+        self.plan, self.report = plan, []
+        self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
+
+    def episode(self, src, ep: EpisodeData, frames=None) -> None:
+        """Write one episode; `frames` are its decoded (rgb, depth) pairs if kept, else re-decoded."""
+        task = self.plan["task"] or src.task or "demonstration"
+        for i, (rgb, depth) in enumerate(frames if frames is not None else src.frames()):
             frame = {C.OBS_IMAGE: rgb, C.OBS_HANDS: ep.hands[i], "task": task}
             if src.has_depth:
-                frame[C.OBS_DEPTH] = np.nan_to_num(depth, nan=0.0)[..., None]
+                frame[C.OBS_DEPTH] = depth[..., None]
                 frame[C.OBS_STATE], frame[C.ACTION] = ep.state[i], ep.action[i]
-            _wait_for_encoder(ds, QUEUE - 2)
-            ds.add_frame(frame)
-            bar.update()
-        ds.save_episode()
-        report.append({"episode_index": idx, "source": str(src.path), "task": task,
-                       "hash": episode_hash(ep), **ep.quality})
-    bar.close()
-    ds.finalize()
-    return report
+            _wait_for_encoder(self.ds, QUEUE - 2)
+            self.ds.add_frame(frame)
+            self.bar.update()
+        self.ds.save_episode()
+        self.report.append({"episode_index": len(self.report), "source": str(src.path), "task": task,
+                            "hash": episode_hash(ep), **ep.quality})
+
+    def finish(self) -> list[dict]:
+        self.bar.close()
+        self.ds.finalize()
+        return self.report
+
+
+def _write_all(sources, files, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
+    """With one worker, extract and write episode by episode, reusing each episode's decoded frames
+    (decoding once instead of twice); with more, extract all in processes, then write in order."""
+    if workers > 1:
+        _extract_parallel(sources, files, opts, workers, progress)
+    writer = _Writer(sources, tmp, plan, progress)
+    for src, f in zip(sources, files):
+        if f.exists():
+            writer.episode(src, EpisodeData.load(f))
+            continue
+        keep = [] if src.n_frames <= KEEP_FRAMES else None
+        ep = extract_episode(src.path, opts, keep=keep)
+        ep.save(f)
+        writer.episode(src, ep, keep)
+    return writer.finish()
 
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
@@ -164,10 +188,10 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     if _check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
     cache = _cache(out, plan, resume)
-    files = _extract_all(sources, cache, opts, workers, progress)
+    files = _cache_files(sources, cache)
     tmp = out.parent / f".{out.name}.partial"
     shutil.rmtree(tmp, ignore_errors=True)
-    report = _write(sources, files, tmp, plan, progress)
+    report = _write_all(sources, files, tmp, plan, opts, workers, progress)
     write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
     summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
                "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report}

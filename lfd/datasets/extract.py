@@ -87,7 +87,8 @@ class _Hands:
         return np.stack(self.rows)
 
 
-def extract_episode(path: str | Path, opts: ExtractOptions) -> EpisodeData:
+def extract_episode(path: str | Path, opts: ExtractOptions, keep: list | None = None) -> EpisodeData:
+    """Extract one episode; with `keep` (a list), its decoded (rgb, depth) frames are appended to it."""
     src = open_source(path)
     hands = _Hands(src, opts) if opts.hands else None
     cont = None
@@ -97,6 +98,8 @@ def extract_episode(path: str | Path, opts: ExtractOptions) -> EpisodeData:
         cont = ContainerExtractor(src, opts)
     try:
         for i, (rgb, depth) in enumerate(src.frames()):
+            if keep is not None:
+                keep.append((rgb, depth))
             if hands:
                 hands.step(i, rgb)
             if cont:

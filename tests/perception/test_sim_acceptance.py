@@ -67,6 +67,9 @@ def test_cylinders_match_ground_truth(results, name):
         lost = sum(r.startswith("touches the image border") for r in t.reason) / len(t.reason)
         assert t.valid.mean() >= 0.8 - lost, f"{label}: valid in {t.valid.mean():.0%} of frames"
         assert t.valid.mean() >= 0.5, label
+        print(f"{label}: valid {t.valid.mean():.0%}, centre {1e3 * np.median(err['centre']):.1f} mm, "
+              f"axis {np.median(err['axis_deg']):.2f} deg, radius surface {100 * np.median(err['surface_radius']):.1f}% "
+              f"enclosing {100 * np.median(err['enclosing_radius']):.1f}%")
         assert np.median(err["centre"]) <= 0.005, label
         assert np.median(err["axis_deg"]) <= 3.0, label
         assert np.median(err["surface_radius"]) <= 0.03, label

@@ -57,3 +57,6 @@ def test_white_mug_surface_and_enclosing_cylinders(index):
     # the enclosing cylinder covers the handle and the depth noise: larger, and it holds every point
     assert e.radius > s.radius + 0.01
     assert 0.08 <= s.height <= 0.13                    # the mug is ~10 cm tall
+    print(f"TUM frame {index}: surface r {100 * s.radius:.2f} cm, axis "
+          f"{np.degrees(axis_angle(s.axis, table.normal)):.1f} deg from the table normal, "
+          f"enclosing r {100 * e.radius:.2f} cm, height {100 * s.height:.1f} cm")

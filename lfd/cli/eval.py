@@ -1,0 +1,34 @@
+"""`lfd eval TASK`: evaluate a trained model or a policy; each task's subcommand lives in its own module.
+
+    lfd eval detector --model outputs/detector/blocks5 --data /work/gen/blocks5/data.yaml
+    lfd eval --help
+
+A task adds itself with one line in SUBCOMMANDS: name -> module defining `register(subparsers)`
+(which calls `set_defaults(func=run)`).  A module that is not there yet is skipped, so the verb
+works while other tasks ("pick", "pour") are still being written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+
+# subcommand -> module; the order is the order shown in `lfd eval --help`.
+SUBCOMMANDS: dict[str, str] = {
+    "detector": "lfd.cli.eval_detector",
+    "pick": "lfd.cli.eval_pick",
+    "pour": "lfd.cli.eval_pour",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("eval", help="evaluate a model or policy (detector, ...)", description=__doc__,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s = p.add_subparsers(dest="eval_task", metavar="TASK")
+    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+    for module in SUBCOMMANDS.values():
+        try:
+            importlib.import_module(module).register(s)
+        except ModuleNotFoundError as exc:
+            if exc.name != module:  # a real import error inside the subcommand module
+                raise

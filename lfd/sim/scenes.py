@@ -223,3 +223,4 @@ def panda_pour_scene(cfg: SceneConfig) -> Scene:
 def build_scene(name: str, cfg: SceneConfig) -> Scene:
     return SCENES.get(name)(cfg)
 from lfd.sim import workspace as _workspace  # noqa: E402,F401  registers "workspace"
+from lfd.sim import pick_scene as _pick_scene  # noqa: E402,F401  registers "pick"

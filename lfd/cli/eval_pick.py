@@ -1,0 +1,64 @@
+"""`lfd eval pick`: one-shot pick-and-place on the simulated Panda, prompt -> object in the bin.
+
+    lfd eval pick --objects pen spoon --trials 20 --seed 0 --prompt-model outputs/pick/prompt \\
+        --detector outputs/detector/oneshot9 --cvrzs outputs/pick/cvrzs --rerun-dir outputs/pick/rrd
+    lfd eval pick --default-models --objects pen --trials 1     # the small cached models (trained on first use)
+
+Per object: the success rate and, per failure, its reason (prompt rejected, not detected, wrong
+object, refused, unreachable, grasp missed, slipped), with seed 003 Table 3 beside it; written to
+--out (default eval/results/pick).md/.json, the command at the top of the markdown.  The camera is
+calibrated first (lfd.sim.calibration.calibrate) and its errors against the sim's truth reported.
+eval/pick_recipe.md has the whole chain from `lfd augment` to this table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from lfd.sim.objects import ONESHOT9
+
+    p = sub.add_parser("pick", help="pick-and-place on the simulated Panda: prompt -> detector -> CVR-ZS -> bin",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--objects", nargs="+", default=list(ONESHOT9), choices=list(ONESHOT9), metavar="NAME",
+                   help="objects to ask for (default: all nine)")
+    p.add_argument("--trials", type=int, default=20, help="trials per object (seed 003: 20)")
+    p.add_argument("--seed", type=int, default=0, help="scene seed; trial seeds derive from it")
+    p.add_argument("--n-objects", type=int, default=4, help="objects on the mat per trial (target included)")
+    p.add_argument("--prompt-model", type=Path, help="folder from `lfd train prompt`")
+    p.add_argument("--detector", type=Path, help="folder from `lfd train detector`")
+    p.add_argument("--cvrzs", type=Path, help="root of per-object folders from `lfd train cvrzs`")
+    p.add_argument("--default-models", action="store_true",
+                   help="use the small default models (trained into the cache on first use)")
+    p.add_argument("--rerun-dir", type=Path, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
+    p.add_argument("--out", type=Path, default=Path("eval/results/pick"), help="results stem: OUT.md, OUT.json")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from lfd.errors import LfdUserError
+    from lfd.eval.pick import default_models, evaluate_pick, write_results
+
+    if args.trials < 1 or not 1 <= args.n_objects <= 9:
+        raise LfdUserError(f"--trials {args.trials} must be >= 1 and --n-objects {args.n_objects} in 1..9")
+    if args.default_models:
+        m = default_models(objects=args.objects, progress=not args.no_progress)
+        dirs = (m["prompt"], m["detector"], m["cvrzs"])
+    elif None in (args.prompt_model, args.detector, args.cvrzs):
+        raise LfdUserError("pass --prompt-model, --detector and --cvrzs (model folders), or --default-models")
+    else:
+        dirs = (args.prompt_model, args.detector, args.cvrzs)
+    result = evaluate_pick(args.objects, args.trials, args.seed, prompt_dir=dirs[0], detector_dir=dirs[1],
+                           cvrzs_root=dirs[2], rerun_dir=args.rerun_dir, n_objects=args.n_objects,
+                           progress=not args.no_progress)
+    md, js = write_results(result, args.out, "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+    for name, s in result["summary"].items():
+        fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items() if v)
+        print(f"{name:14s} success {s['success_rate']:.2f} ({s['trials']} trials){'; ' + fails if fails else ''}")
+    print(f"wrote {md} and {js}")
+    return 0

@@ -1,46 +1,77 @@
 """`lfd eval pour`: pour from one demonstration on the simulated Panda and measure it (§3.3 metrics).
 
-    lfd eval pour --dataset outputs/pour/ds_beads --trials 3 --seed 0 --rerun-dir eval/results/pour_rrd
+    lfd eval pour --dataset outputs/pour/ds_beads outputs/pour/ds_pingpong --trials 3 --seed 0 \\
+        --rerun-dir outputs/pour/rrd          # Tables 9.1-9.3 + baseline -> eval/results/pour.{md,json}
+    lfd eval pour --dataset outputs/pour/ds_beads --suite own --trials 5   # the demo's own containers only
 
-Each trial places the demo's containers at seeded new positions, renders one RGB-D frame, fits
-cylinders with lfd.perception, aligns the source to the target as in the demo's first frame and
-replays the demo's displacements and rotations through IK on the Panda.  Success: at least 75%
-of the pieces end in the target.  Writes JSON to --out (default eval/results/pour_cli.json).
+Each trial places the containers at seeded new positions, renders one RGB-D frame, fits cylinders
+with lfd.perception (never the sim's truth), picks the source by size, aligns it to the target as
+in the demo's first frame (§6.2) and replays the demo's per-frame displacements and rotations
+(§6.3) through damped-least-squares IK on the Panda.  Success: at least 75% of the pieces end in
+the target.  The first --dataset is the main demo (Table 9.1); one dataset per material fills
+Table 9.2; the DINOBot-style baseline retrieves among all of them.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shlex
+import sys
 from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("pour", help="pour from one demo on the simulated Panda (success, spillage, DTW)",
+    p = sub.add_parser("pour", help="pour from one demo on the simulated Panda: tables 9.1-9.3, baseline, DTW",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--dataset", type=Path, required=True, help="LeRobot dataset root from `lfd dataset build`")
-    p.add_argument("--episode", type=int, default=0, help="episode to replay")
-    p.add_argument("--trials", type=int, default=3, help="seeded trials")
-    p.add_argument("--seed", type=int, default=0, help="first placement seed")
-    p.add_argument("--baseline", action="store_true", help="run the DINOBot-style baseline instead")
-    p.add_argument("--rerun-dir", type=Path, default=None, help="write one .rrd per trial here")
-    p.add_argument("--out", type=Path, default=Path("eval/results/pour_cli.json"), help="results JSON")
+    p.add_argument("--dataset", type=Path, nargs="+", required=True,
+                   help="LeRobot dataset root(s) from `lfd dataset build`, one per demo material; the first is the main demo")
+    p.add_argument("--trials", type=int, default=3, help="seeded trials per table cell")
+    p.add_argument("--seed", type=int, default=0, help="first placement seed (trial i uses seed + i)")
+    p.add_argument("--suite", choices=("tables", "own"), default="tables",
+                   help="tables: Tables 9.1-9.3 and the baseline; own: the demo's own containers only")
+    p.add_argument("--baseline", action="store_true", help="with --suite own: run the DINOBot-style baseline")
+    p.add_argument("--rerun-dir", type=Path, default=None, help="one .rrd per trial of the demo's own cell")
+    p.add_argument("--out-dir", type=Path, default=Path("eval/results"), help="where pour.md / pour.json go")
     p.set_defaults(func=run)
+
+
+def _materials(roots: list[Path]) -> dict[str, Path]:
+    from lfd.errors import LfdUserError
+    from lfd.eval.pour import _demo_choice
+
+    out = {}
+    for root in roots:
+        if not (root / "meta" / "info.json").exists():
+            raise LfdUserError(f"{root}: not a LeRobot dataset root (no meta/info.json); build one with lfd dataset build")
+        mat = _demo_choice(root, 0)[2]
+        if mat in out:
+            raise LfdUserError(f"{root}: a second demo of material {mat} ({out[mat]}); give one dataset per material")
+        out[mat] = root
+    return out
 
 
 def run(args) -> int:
     from lfd.errors import LfdUserError
-    from lfd.eval.pour import evaluate_pour
 
-    if not (args.dataset / "meta" / "info.json").exists():
-        raise LfdUserError(f"{args.dataset}: not a LeRobot dataset root (no meta/info.json); build one with lfd dataset build")
     if args.trials < 1:
         raise LfdUserError(f"--trials {args.trials}: must be at least 1")
-    res = evaluate_pour(args.dataset, trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,
-                        episode=args.episode, baseline=args.baseline, progress=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(res, indent=1, default=str) + "\n")
-    s = res["summary"]
-    print(f"success {s['success_rate']:.0%} over {s['trials']} trials; poured {s['poured_fraction'].get('mean', 0):.2f}, "
-          f"spilled {s['spillage'].get('mean', 0):.2f}, DTW {s['dtw_m'].get('mean', float('nan')):.3f} m -> {args.out}")
+    datasets = _materials(args.dataset)
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    if args.suite == "own":
+        from lfd.eval.pour import evaluate_pour
+
+        res = evaluate_pour(args.dataset[0], trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,
+                            baseline=args.baseline, progress=True)
+        out = args.out_dir / f"pour_own{'_baseline' if args.baseline else ''}.json"
+        out.write_text(json.dumps(res, indent=1, default=str) + "\n")
+        s = res["summary"]
+        print(f"success {s['success_rate']:.0%} over {s['trials']} trials -> {out}")
+        return 0
+    from lfd.eval.tables import run_tables
+
+    command = "lfd eval pour " + " ".join(shlex.quote(a) for a in sys.argv[3:])
+    res = run_tables(datasets, trials=args.trials, seed=args.seed, out_dir=args.out_dir,
+                     rerun_dir=args.rerun_dir, command=command)
+    print(f"{len(res['rows'])} trials, CPU {res['cpu_s'] / 60:.1f} min -> {args.out_dir / 'pour.md'}")
     return 0

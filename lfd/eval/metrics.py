@@ -50,18 +50,22 @@ def dtw_distance(a: np.ndarray, b: np.ndarray) -> float:
     b = np.asarray(b, float).reshape(len(b), -1)
     if not len(a) or not len(b):
         raise ValueError("dtw_distance needs two non-empty trajectories")
-    cost = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)   # (N, M)
-    n, m = cost.shape
-    D = np.full((n + 1, m + 1), np.inf)
-    L = np.zeros((n + 1, m + 1))
-    D[0, 0] = 0.0
+    cost = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2).tolist()   # (N, M)
+    n, m = len(a), len(b)
+    inf = float("inf")
+    D = [[inf] * (m + 1) for _ in range(n + 1)]   # accumulated cost
+    L = [[0] * (m + 1) for _ in range(n + 1)]     # length of the best alignment so far
+    D[0][0] = 0.0
     for i in range(1, n + 1):
+        Di, Dp, Li, Lp, ci = D[i], D[i - 1], L[i], L[i - 1], cost[i - 1]
         for j in range(1, m + 1):
-            k = min(((D[i - 1, j - 1], 0), (D[i - 1, j], 1), (D[i, j - 1], 2)))[1]
-            pi, pj = ((i - 1, j - 1), (i - 1, j), (i, j - 1))[k]
-            D[i, j] = cost[i - 1, j - 1] + D[pi, pj]
-            L[i, j] = L[pi, pj] + 1
-    return float(D[n, m] / L[n, m])
+            d, l = Dp[j - 1], Lp[j - 1]          # plain floats: this double loop is the hot spot
+            if Dp[j] < d:
+                d, l = Dp[j], Lp[j]
+            if Di[j - 1] < d:
+                d, l = Di[j - 1], Li[j - 1]
+            Di[j], Li[j] = ci[j - 1] + d, l + 1
+    return float(D[n][m] / L[n][m])
 
 
 def summarise(values: list[float]) -> dict:

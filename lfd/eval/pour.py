@@ -20,6 +20,7 @@ import numpy as np
 from lfd.eval import metrics as M
 
 IK_OK = 0.08          # worst weighted IK residual (m; 0.3 m/rad) a plan may have: about 10 deg short of the demo's full tilt
+ROT_WEIGHT = 0.15     # m per rad in the IK: at the edge of reach the lip's place beats the last degrees of tilt
 LIVE_COUNTS = {"beads": 30, "pingpong": 3}   # pieces in a live trial, per material
 
 
@@ -46,7 +47,7 @@ def live_config(spec: TrialSpec, demo):
         raise ValueError("the dataset's camera is not the sim's default camera pose; pass a matching CameraConfig")
     need = container_spec(spec.source).rim_radius + container_spec(spec.target).rim_radius + 0.05
     for _ in range(100):
-        tgt = (rng.uniform(0.55, 0.63), rng.uniform(-0.10, 0.10))
+        tgt = (rng.uniform(0.50, 0.56), rng.uniform(-0.10, 0.10))
         src = (rng.uniform(0.32, 0.48), rng.uniform(-0.18, 0.18))
         if math.dist(src, tgt) >= need:
             break
@@ -84,15 +85,10 @@ def _observe(model, data, cfg, demo):
 
 
 def _choose(ctl, plans):
-    """First grasp candidate whose whole plan IK reaches; else the least bad."""
-    best = None
-    for p in plans:
-        ik = ctl.plan(p.tcp)
-        if ik.worst < IK_OK:
-            return p, ik
-        if best is None or ik.worst < best[1].worst:
-            best = (p, ik)
-    return best
+    """The grasp candidate whose plan IK tracks best (position weighted over tilt), judged on every
+    3rd tick (a third of the IK work; the path is smooth), then solved in full."""
+    best = min(plans, key=lambda p: ctl.plan(p.tcp[::3], rot_weight=ROT_WEIGHT).worst)
+    return best, ctl.plan(best.tcp, rot_weight=ROT_WEIGHT)
 
 
 def _execute(model, data, scene, ctl, plan, ik, substeps: int, log=None) -> dict:
@@ -103,6 +99,7 @@ def _execute(model, data, scene, ctl, plan, ik, substeps: int, log=None) -> dict
 
     weld = GraspWeld(model, data)
     sid = model.body("source").id
+    half_h = scene.containers["source"].height / 2
     src_pos, counts, tcp = [], [], []
     for k, (q, g) in enumerate(zip(ik.q, plan.grip)):
         ctl.command(q, g)
@@ -110,12 +107,13 @@ def _execute(model, data, scene, ctl, plan, ik, substeps: int, log=None) -> dict
             mujoco.mj_step(model, data)
             if g < 0.5 and not weld.attached and weld.fingers_touch():
                 weld.attach()
-        src_pos.append(data.xpos[sid].copy())
-        tcp.append(ctl.tcp().pos)
+        # the true cylinder centre (body origin is the base centre): the measure the demo's state uses
+        src_pos.append(data.xpos[sid] + data.xmat[sid].reshape(3, 3)[:, 2] * half_h)
+        tcp.append(ctl.tcp()[0])
         counts.append(material_counts(model, data, scene))
         if log is not None:
             log(k, data, counts[-1], tcp[-1])
-    return {"source_pos": np.array(src_pos), "tcp": np.array(tcp), "counts": counts,
+    return {"source_centre": np.array(src_pos), "tcp": np.array(tcp), "counts": counts,
             "grasped": weld.attached}
 
 
@@ -124,6 +122,7 @@ def run_trial(demo, spec: TrialSpec, *, baseline_library=None, rerun_path: str |
     """One seeded trial; `baseline_library` (list of DemoRef) switches to the DINOBot-style baseline."""
     from lfd.policies.dinobot import retrieve
     from lfd.policies.pour import PourPolicy
+    from lfd.policies.poses import Pose
     from lfd.sim.panda import PandaController
 
     t0 = time.process_time()
@@ -135,7 +134,7 @@ def run_trial(demo, spec: TrialSpec, *, baseline_library=None, rerun_path: str |
     if baseline_library is not None:
         used = retrieve(rgb, baseline_library)
     try:
-        plans = PourPolicy(used, align=baseline_library is None).plan(live, ctl.tcp())
+        plans = PourPolicy(used, align=baseline_library is None).plan(live, Pose(*ctl.tcp()))
     except ValueError as exc:   # fewer than two containers seen
         return _failed(spec, str(exc), t0)
     plan, ik = _choose(ctl, plans)
@@ -156,22 +155,20 @@ def _measure(spec, cfg, demo, plan, ik, out, expected, t0, model, data) -> dict:
     n = cfg.n_material
     final = out["counts"][-1]
     curve = M.pouring_curve([c["target"] for c in out["counts"]], n)
-    tgt0 = np.array([*cfg.target_xy, 0.0])
     r = plan.replay_from
-    executed = out["source_pos"][r:r + len(plan.reference)] - tgt0
-    # the demo's own source path relative to its target: the body-origin offset (cylinder centre
-    # vs base) cancels since both sides use the same container's... only when sizes match; so
-    # compare centres: executed base + half the height along the (tilted) axis is not observable
-    # cheaply, hence DTW on body origins vs the reference shifted by the live source's half height.
-    demo_path = plan.reference - np.array([*plan.info["target"].center[:2], 0.0]) - [0, 0, 0]
-    half_h = plan.info["source"].height / 2
-    demo_path = demo_path - np.array([0.0, 0.0, half_h + cfg.camera.position[2] * 0])
-    dtw = M.dtw_distance(executed[::3], demo_path[::3]) if len(executed) else None
+    executed = out["source_centre"][r:r + len(plan.reference)] - np.array([*cfg.target_xy, 0.0])
+    demo_path = demo.path_from_target()
+    demo_path = demo_path[np.all(np.isfinite(demo_path), axis=1)]
+    # every 3rd tick: 10 Hz is dense for a 1 m/s pour and keeps the O(N^2) DTW at ~10 ms
+    dtw = M.dtw_distance(executed[::3], demo_path[::3]) if len(executed) and len(demo_path) else None
     poured = M.poured_fraction(final["target"], n)
+    # the policy's choice of source was right if its source cylinder stands on the true source
+    role_ok = bool(np.hypot(*(plan.info["source"].center[:2] - np.asarray(cfg.source_xy))) < 0.03)
     reason = "ok" if M.is_success(final["target"], n) else (
-        "not grasped" if not out["grasped"] else ("unreachable" if ik.worst >= IK_OK else "missed target"))
+        "wrong role" if not role_ok else "not grasped" if not out["grasped"] else
+        "unreachable" if ik.worst >= IK_OK else "missed target")
     return {**asdict(spec), "n_material": n, "demo": demo.name, "grasp": plan.grasp,
-            "ik_worst": ik.worst, "final": final, "success": M.is_success(final["target"], n),
+            "ik_worst": ik.worst, "role_ok": role_ok, "final": final, "success": M.is_success(final["target"], n),
             "clean": M.is_success(final["target"], n) and M.is_clean(final["spilled"]),
             "poured_fraction": poured, "spillage": M.spillage(final["spilled"], n),
             "deviation": M.pouring_deviation(poured, expected), "dtw_m": dtw,

@@ -21,6 +21,7 @@ import numpy as np
 
 from lfd.geometry.camera import backproject
 from lfd.perception.frames import CameraModel, Frame
+from lfd.policies.poses import Pose, interpolate
 
 # Plan timing (seconds) and geometry (metres): why each value is what it is.
 APPROACH_S, DESCEND_S, CLOSE_S, LIFT_S, CARRY_S, LOWER_S, SETTLE_S = 2.0, 1.0, 0.6, 1.0, 1.6, 1.0, 1.5
@@ -58,6 +59,11 @@ class DemoRef:
     camera: CameraModel
     first_rgb: np.ndarray        # (H, W, 3) uint8, for retrieval (baseline)
     name: str = ""
+    source_path: np.ndarray | None = None   # (T, 3) perceived source centres, NaN where invalid
+
+    def path_from_target(self) -> np.ndarray:
+        """(T, 3) demo source centres with xy relative to the demo target's first-frame centre."""
+        return self.source_path - np.array([*self.target.center[:2], 0.0])
 
 
 def _cyl(row: np.ndarray) -> Cyl:
@@ -80,8 +86,9 @@ def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) ->
     first = ds[0][C.OBS_IMAGE]              # (3, H, W) float in [0, 1]
     rgb = (np.asarray(first).transpose(1, 2, 0) * 255).round().astype(np.uint8)
     camera = next(iter(read_dataset_calibration(root, episode).values()))
+    path = np.where(state[:, 8:9] > 0.5, state[:, 0:3], np.nan).astype(float)
     return DemoRef(_cyl(state[0, :9]), _cyl(state[0, 9:]), action[:, :3].astype(float),
-                   action[:, 3:].astype(float), float(ds.fps), camera, rgb, f"{root.name}#{episode}")
+                   action[:, 3:].astype(float), float(ds.fps), camera, rgb, f"{root.name}#{episode}", path)
 
 
 def top_radius(points: np.ndarray, cyl: Cyl) -> float:
@@ -167,13 +174,10 @@ def grasp_candidates(src: Cyl, towards: np.ndarray) -> list[tuple[str, "object"]
     """TCP poses in the source's frame (origin at its cylinder centre, world-aligned axes), best first.
 
     Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
-    wider one is pinched at its rim (one finger inside, one outside).  Pinch points lie on the
-    side perpendicular to the pour direction `towards`, with either hand yaw: the pour's tilt is
-    then a roll about the finger axis, which the Panda's wrist reaches for pours away from and
-    towards its base (checked by IK in the evaluation, which takes the first reachable one).
+    wider one is pinched at its rim (one finger inside, one outside) at either side of the pour
+    direction `towards`, each with both hand yaws.  Which of them the Panda can carry through the whole tilt depends
+    on where the pour happens; the evaluation checks each by IK and takes the first reachable.
     """
-    from lfd.sim.panda import Pose   # Pose is a plain value type; the policy computes no physics
-
     d = np.array([towards[0], towards[1], 0.0])
     d /= np.linalg.norm(d)
     a = np.cross([0.0, 0.0, 1.0], d)
@@ -182,13 +186,19 @@ def grasp_candidates(src: Cyl, towards: np.ndarray) -> list[tuple[str, "object"]
     r_top = src.top_radius if np.isfinite(src.top_radius) else src.radius
     whole = r_top < WHOLE_TOP_MAX
     out = []
-    for side in (-1.0, 1.0):
+    # (name, rim direction, finger axis): either side of the rim, fingers across the pour
+    # direction, so the tilt is a roll about the finger axis.  (The back of the rim, fingers along
+    # the pour, was tried: its tilted wrist lands beyond the Panda's reach in every seeded scene.)
+    places = [("side-", -a, a), ("side+", a, a)]
+    for label, rim, fingers in places:
         for yaw in (1.0, -1.0):
-            y = yaw * a
+            y = yaw * fingers
             R = np.stack([np.cross(y, z), y, z], axis=1)
-            p = np.array([0.0, 0.0, top_z]) + (0.0 if whole else side * (r_top - FINGER_INSET)) * a
-            out.append((f"{'whole' if whole else 'rim'} side{side:+.0f} yaw{yaw:+.0f}", Pose(p, R)))
+            p = np.array([0.0, 0.0, top_z]) + (0.0 if whole else (r_top - FINGER_INSET)) * rim
+            out.append((f"{'whole' if whole else 'rim ' + label} yaw{yaw:+.0f}", Pose(p, R)))
         if whole:
+            out.append(("whole across yaw+1", Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(a, z), a, z], axis=1))))
+            out.append(("whole across yaw-1", Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(-a, z), -a, z], axis=1))))
             break
     return out
 
@@ -212,8 +222,6 @@ class PourPolicy:
         return plans
 
     def _plan_for(self, src: Cyl, start, centres, rots, grasp, home_tcp, name: str) -> PourPlan:
-        from lfd.sim.panda import Pose, interpolate
-
         fps = self.demo.fps
         n = lambda s: max(2, int(round(s * fps)))  # noqa: E731 - ticks of a phase
         at = lambda c, R=np.eye(3): Pose(c, R).compose(grasp)  # noqa: E731 - TCP for a source pose

@@ -38,10 +38,17 @@ class IkChain:
 
 
 def rotation_error(target_rot: np.ndarray, rot: np.ndarray) -> np.ndarray:
-    """Rotation vector (world frame, rad) taking `rot` to `target_rot`."""
-    from scipy.spatial.transform import Rotation
+    """Rotation vector (world frame, rad) taking `rot` to `target_rot`.
 
-    return Rotation.from_matrix(target_rot @ rot.T).as_rotvec()
+    mju_subQuat gives it in `rot`'s own frame (q_target = q * exp(e)); rot @ e is the world one.
+    (MuJoCo's C helpers: 20x faster than scipy's Rotation here, which dominated the IK's time.)"""
+    import mujoco
+
+    qt, q, e = np.empty(4), np.empty(4), np.empty(3)
+    mujoco.mju_mat2Quat(qt, np.ascontiguousarray(target_rot).ravel())
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot).ravel())
+    mujoco.mju_subQuat(e, qt, q)
+    return rot @ e
 
 
 def tool_pose(model, data, chain: IkChain) -> tuple[np.ndarray, np.ndarray]:

@@ -6,9 +6,9 @@ as joint targets.  `plan` solves a whole pose sequence before anything moves, so
 reject an unreachable plan (and try another grasp) without touching the simulation.
 
     import mujoco
-    from lfd.sim.panda import PandaController, Pose
+    from lfd.sim.panda import PandaController
     ctl = PandaController(model, data)          # model of scene "panda_pour"
-    plan = ctl.plan([Pose(pos, rot)] * 10)
+    plan = ctl.plan([(pos, rot)] * 10)          # any (pos, rot) pairs or objects with .pos/.rot
     for q in plan.q:
         ctl.command(q, grip=1.0); [mujoco.mj_step(model, data) for _ in range(17)]
 
@@ -34,19 +34,6 @@ GRIP_FORCE = 60.0                 # N on the gripper tendon when closed on an ob
 GRIP_KP = 200.0                   # N/m on the tendon's opening while it moves freely
 
 
-@dataclass(frozen=True)
-class Pose:
-    pos: np.ndarray    # (3,) world
-    rot: np.ndarray    # (3, 3) world-from-TCP
-
-    def compose(self, other: "Pose") -> "Pose":
-        """self * other: `other` given in this pose's frame."""
-        return Pose(self.pos + self.rot @ other.pos, self.rot @ other.rot)
-
-    def inverse(self) -> "Pose":
-        return Pose(-self.rot.T @ self.pos, self.rot.T)
-
-
 @dataclass
 class Plan:
     q: np.ndarray          # (T, 7) joint targets
@@ -55,22 +42,6 @@ class Plan:
     @property
     def worst(self) -> float:
         return float(self.error.max()) if len(self.error) else 0.0
-
-
-def min_jerk(n: int) -> np.ndarray:
-    """(n,) progress 0 -> 1 with the minimum-jerk profile (zero velocity at both ends)."""
-    tau = np.linspace(0.0, 1.0, n)
-    return tau**3 * (10 - 15 * tau + 6 * tau * tau)
-
-
-def interpolate(a: Pose, b: Pose, n: int) -> list[Pose]:
-    """n poses from a to b (both included when n >= 2): straight line, slerp, minimum jerk."""
-    from scipy.spatial.transform import Rotation, Slerp
-
-    s = min_jerk(max(n, 2))[-n:] if n > 0 else np.zeros(0)
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([a.rot, b.rot])))
-    rots = slerp(s).as_matrix()
-    return [Pose(a.pos + si * (b.pos - a.pos), R) for si, R in zip(s, rots)]
 
 
 def strengthen_gripper(model, force: float = GRIP_FORCE, kp: float = GRIP_KP) -> None:
@@ -101,18 +72,19 @@ class PandaController:
         self.q = data.qpos[self.chain.qpos_adr].copy()
         self.q_rest = 0.5 * (self.chain.lower + self.chain.upper)   # mid-range: farthest from the limits
 
-    def tcp(self) -> Pose:
-        pos, rot = tool_pose(self.model, self.data, self.chain)
-        return Pose(pos, rot)
+    def tcp(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position, rotation) of the TCP now."""
+        return tool_pose(self.model, self.data, self.chain)
 
-    def plan(self, poses: list[Pose], q0: np.ndarray | None = None, iterations: int = 30) -> Plan:
+    def plan(self, poses: list, q0: np.ndarray | None = None, iterations: int = 30, rot_weight: float = 0.3) -> Plan:
         """Joint targets for each pose, each IK warm-started from the previous (a smooth path)."""
         self._scratch.qpos[:] = self.data.qpos
         q = self.q if q0 is None else q0
         qs, errs = [], []
         for p in poses:
-            q, e = solve_ik(self.model, self.chain, q, p.pos, p.rot, data=self._scratch, iterations=iterations,
-                            q_rest=self.q_rest)
+            pos, rot = (p.pos, p.rot) if hasattr(p, "pos") else p
+            q, e = solve_ik(self.model, self.chain, q, pos, rot, data=self._scratch, iterations=iterations,
+                            q_rest=self.q_rest, rot_weight=rot_weight)
             qs.append(q)
             errs.append(e)
         return Plan(np.array(qs).reshape(-1, 7), np.array(errs))

@@ -1,0 +1,191 @@
+"""The thesis's Tables 9.1-9.3, filled from seeded trials, with the DINOBot-style baseline beside.
+
+    from lfd.eval.tables import run_tables
+    run_tables({"beads": "outputs/pour/ds_beads", "pingpong": "outputs/pour/ds_pingpong"},
+               trials=3, seed=0, out_dir="eval/results")
+
+- Table 9.1: one demo (its first dataset: cup_small -> cup_large, beads), live source x target
+  over every registered container, live material = the demo's.
+- Table 9.2: demo material (one dataset per material) x live material, live containers = the demo's.
+- Table 9.3: Table 9.1's trials grouped by container kind (cups vs bottles; bowls left out).
+- Baseline: the demo's own cell and Table 9.2's cells, retrieval over all datasets' demos.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lfd.eval import metrics as M
+from lfd.eval.pour import TrialSpec, run_trial, summary
+
+
+def _cells(demos: dict, main: str):
+    from lfd.sim.containers import CONTAINERS
+
+    d0 = demos[main]
+    own = (d0["source"], d0["target"])
+    for s in CONTAINERS.names():
+        for t in CONTAINERS.names():
+            yield "9.1", main, TrialSpec(s, t, d0["material"], 0), False
+    for dm in demos:
+        for lm in demos:
+            if (dm, lm) != (main, d0["material"]):   # that cell is Table 9.1's own cell: not run twice
+                yield "9.2", dm, TrialSpec(*own, lm, 0), False
+            yield "baseline", dm, TrialSpec(*own, lm, 0), True
+
+
+def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, out_dir="eval/results",
+               rerun_dir=None, progress: bool = True, command: str = "") -> dict:
+    """Run every cell `trials` times (placement seeds seed..seed+trials-1); write pour.{json,md} + PNGs."""
+    from tqdm import tqdm
+
+    from lfd.eval.pour import _demo_choice
+    from lfd.policies.pour import load_demo
+
+    refs = {m: load_demo(root) for m, root in datasets.items()}
+    demos = {m: dict(zip(("source", "target", "material"), _demo_choice(root, 0))) for m, root in datasets.items()}
+    main = next(iter(datasets))
+    cells = list(_cells(demos, main))
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows, t0 = [], time.process_time()
+    own_cell = (demos[main]["source"], demos[main]["target"], demos[main]["material"])
+    bar = tqdm(total=len(cells) * trials, desc="eval pour tables", disable=not progress)
+    for table, dm, spec, base in cells:
+        for i in range(trials):
+            s = TrialSpec(spec.source, spec.target, spec.material, seed + i)
+            rrd = None
+            if rerun_dir is not None and dm == main and (s.source, s.target, s.material) == own_cell:
+                rrd = Path(rerun_dir) / f"{'dinobot' if base else 'ours'}_{table}_{s.source}_{s.target}_{s.material}_{s.seed}.rrd"
+                rrd.parent.mkdir(parents=True, exist_ok=True)
+            r = run_trial(refs[dm], s, baseline_library=list(refs.values()) if base else None, rerun_path=rrd)
+            r.update(table=table, demo_material=dm, policy="dinobot" if base else "ours")
+            rows.append(r)
+            bar.update(1)
+        _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
+    bar.close()
+    res = _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
+    write_markdown(res, out_dir / "pour.md")
+    plot_curves(rows, demos[main], out_dir / "pour_curves.png")
+    return res
+
+
+def _write_json(path, rows, datasets, trials, seed, command, cpu, own) -> dict:
+    res = {"command": command, "own_cell": list(own), "datasets": {k: str(v) for k, v in datasets.items()}, "trials_per_cell": trials,
+           "seed": seed, "success_share": M.SUCCESS_SHARE, "cpu_s": cpu, "rows": rows}
+    tmp = path.with_suffix(".json.partial")
+    tmp.write_text(json.dumps(res, indent=1, default=str) + "\n")
+    tmp.replace(path)
+    return res
+
+
+def _rate(rows) -> str:
+    if not rows:
+        return "-"
+    k = sum(r["success"] for r in rows)
+    return f"{100 * k / len(rows):.0f}% ({k}/{len(rows)})"
+
+
+def _grid(rows, rkey, ckey, rvals, cvals, title, rname, cname) -> list[str]:
+    out = [f"**{title}**", "", f"| {rname} \\ {cname} | " + " | ".join(cvals) + " |",
+           "|---|" + "---|" * len(cvals)]
+    for rv in rvals:
+        cells = [_rate([r for r in rows if rkey(r) == rv and ckey(r) == cv]) for cv in cvals]
+        out.append(f"| {rv} | " + " | ".join(cells) + " |")
+    return out + [""]
+
+
+def _metrics_line(name, rows) -> str:
+    s = summary(rows)
+    f = lambda d: f"{d['mean']:.2f} ± {d['std']:.2f}" if d.get("n") else "-"  # noqa: E731
+    return (f"| {name} | {s['trials']} | {100 * s['success_rate']:.0f}% | {100 * s['clean_rate']:.0f}% | "
+            f"{f(s['poured_fraction'])} | {f(s['deviation'])} | {f(s['spillage'])} | "
+            f"{1000 * s['dtw_m']['mean']:.0f} ± {1000 * s['dtw_m']['std']:.0f} |" if s["dtw_m"].get("n") else
+            f"| {name} | {s['trials']} | {100 * s['success_rate']:.0f}% | - | - | - | - | - |")
+
+
+def write_markdown(res: dict, path: Path) -> None:
+    from lfd.sim.containers import CONTAINERS, container_spec
+
+    rows = res["rows"]
+    ours = [r for r in rows if r["policy"] == "ours"]
+    t91 = [r for r in ours if r["table"] == "9.1"]
+    r0 = tuple(res["own_cell"])
+    t92 = [r for r in ours if r["table"] == "9.2" or (r["table"] == "9.1" and _is_own(r, r0))]
+    base = [r for r in rows if r["policy"] == "dinobot"]
+    names = CONTAINERS.names()
+    mats = list(res["datasets"])
+    main = mats[0]
+    kind = lambda n: container_spec(n).kind  # noqa: E731
+    lines = [f"# Pour evaluation: one demonstration, simulated Panda", "",
+             f"Regenerate: `{res['command']}`", "",
+             f"N = {res['trials_per_cell']} trials per cell, placement seeds {res['seed']}..{res['seed'] + res['trials_per_cell'] - 1}; "
+             f"total CPU {res['cpu_s'] / 60:.1f} min ({len(rows)} trials).", "",
+             f"**Success**: at least {100 * res['success_share']:.0f}% of the pieces end in the target "
+             "(`lfd.eval.metrics.is_success`). *Clean*: success with no piece spilled. Spillage: share of pieces "
+             "outside both containers. Deviation: poured fraction minus the demo's task (all pieces poured). "
+             "DTW: mean distance (mm) of the dynamic-time-warped executed source-centre path vs the demo's, both "
+             "relative to their target.", ""]
+    lines += ["## Headline: the demo's own containers and material", "",
+              "| policy | trials | success | clean | poured | deviation | spillage | DTW (mm) |",
+              "|---|---|---|---|---|---|---|---|",
+              _metrics_line("ours (align + replay)", [r for r in ours if _is_own(r, r0)]),
+              _metrics_line("DINOBot-style baseline", [r for r in base if _is_own(r, r0) and r["demo_material"] == main]), ""]
+    lines += _grid(t91, lambda r: r["source"], lambda r: r["target"], names, names,
+                   f"Table 9.1: success per source x target container (demo: {r0[0]} -> {r0[1]}, {r0[2]})",
+                   "source", "target")
+    both = [r for r in rows if r["table"] in ("9.2", "baseline")]
+    lines += _grid(t92, lambda r: r["material"], lambda r: r["demo_material"], mats, mats,
+                   "Table 9.2: success per live material (rows) x demo material (columns), ours", "live", "demo")
+    lines += _grid([r for r in both if r["policy"] == "dinobot"], lambda r: r["material"], lambda r: r["demo_material"],
+                   mats, mats, "Table 9.2, DINOBot-style baseline (demo material = the demo it was given; it "
+                   "retrieves from all)", "live", "demo")
+    cat = [r for r in t91 if kind(r["source"]) in ("cup", "bottle") and kind(r["target"]) in ("cup", "bottle")]
+    lines += _grid(cat, lambda r: kind(r["source"]) + "s", lambda r: kind(r["target"]) + "s", ["cups", "bottles"],
+                   ["cups", "bottles"], "Table 9.3: success per container category (from Table 9.1's trials)",
+                   "source", "target")
+    reasons = {}
+    for r in ours:
+        reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
+    lines += ["## Failure reasons (ours, all tables)", "", ", ".join(f"{k}: {v}" for k, v in sorted(reasons.items())), "",
+              "## Per-trial DTW and poured fraction (the demo's own cell)", "",
+              "| policy | seed | grasp | poured | spilled | DTW (mm) | reason |", "|---|---|---|---|---|---|---|"]
+    for r in [r for r in rows if _is_own(r, r0) and r["demo_material"] == main]:
+        d = "-" if r["dtw_m"] is None else f"{1000 * r['dtw_m']:.0f}"
+        lines.append(f"| {r['policy']} ({r['table']}) | {r['seed']} | {r.get('grasp', '-')} | {r['poured_fraction']:.2f} | "
+                     f"{r['spillage']:.2f} | {d} | {r['reason']} |")
+    lines += ["", "![pouring curves](pour_curves.png)", ""]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _is_own(r, own) -> bool:
+    return (r["source"], r["target"], r["material"]) == own
+
+
+def plot_curves(rows, demo: dict, path: Path) -> None:
+    """Fraction in the target over time for every trial of the demo's own cell (§3.3.2 pouring curve)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    own = (demo["source"], demo["target"], demo["material"])
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for r in rows:
+        if _is_own(r, own) and r.get("curve") and r["table"] in ("9.1", "baseline") and r["demo_material"] == demo["material"]:
+            t = np.arange(len(r["curve"])) * r["curve_dt"]
+            ax.plot(t, r["curve"], color="tab:blue" if r["policy"] == "ours" else "tab:red", alpha=0.7,
+                    label=f"{r['policy']} seed {r['seed']}")
+    ax.set_xlabel("time since the trial started (s)")
+    ax.set_ylabel("fraction in target")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(f"pouring curves: {own[0]} -> {own[1]}, {own[2]}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+import lfd.sim  # noqa: F401  sets MUJOCO_GL before any mujoco import below
+
 IK_OK = 0.01            # worst weighted IK residual (m) a plan may have to count as reachable
 LIFTED = 0.03           # m above its resting height: the object left the table with the hand
 CONTROL_DT = 0.01       # s per control step (100 Hz)
@@ -141,6 +143,15 @@ def box_owner(model, seg: np.ndarray, box: np.ndarray, names: list[str]) -> str 
     return best if best is not None and counts[best] > 0 else None
 
 
+def _owner_window(seen) -> np.ndarray:
+    """Where to look for the object the policy went for: 9 x 9 px around the grasp centre (a long
+    object's box can hold more of a neighbour than of itself), else the detection box."""
+    if seen.grasp_px is None:
+        return seen.box
+    x, y = seen.grasp_px[:2]
+    return np.array([x - 4.5, y - 4.5, x + 4.5, y + 4.5])
+
+
 def execute(model, data, ctl, waypoints, target: str, log=None) -> dict:
     """Run the waypoints (straight lines, minimum jerk, IK per control step); track the target."""
     import mujoco
@@ -242,7 +253,7 @@ def run_trial(policy, spec: TrialSpec, rerun_path: str | Path | None = None) -> 
     rgb, seg = observe(model, data)
     seen = policy.perceive(rgb, spec.prompt)
     names = [p.name for p in scene.placements]
-    owner = box_owner(model, seg, seen.box, names) if seen.box is not None else None
+    owner = None if seen.box is None else box_owner(model, seg, _owner_window(seen), names)
     rec = TrialRecorder(rerun_path, policy, rgb, seen) if rerun_path is not None else None
     out = {"worst_ik": None, "lifted": False, "unreachable": False, "trajectory": []}
     if seen.status == "ok" and seen.object is not None:
@@ -255,7 +266,8 @@ def run_trial(policy, spec: TrialSpec, rerun_path: str | Path | None = None) -> 
            "box_owner": owner, "spread_px": round(seen.spread_px, 3), "spread_deg": round(seen.spread_deg, 3),
            "grasp_px": None if seen.grasp_px is None else np.round(seen.grasp_px, 3).tolist(),
            "grasp_error_mm": grasp_error_mm(policy, seen, scene, spec.target),
-           "worst_ik": out["worst_ik"], "lifted": out["lifted"], "cpu_s": round(time.process_time() - t0, 2)}
+           "worst_ik": out["worst_ik"], "lifted": out["lifted"], "rrd": None if rerun_path is None else str(rerun_path),
+           "cpu_s": round(time.process_time() - t0, 2)}
     if rec is not None:
         rec.finish(row)
     return row
@@ -411,12 +423,23 @@ def write_results(result: dict, out_stem: str | Path, command: str) -> tuple[Pat
     return md, js
 
 
+def demo_pick(out: str | Path, seed: int = 0, target: str = "pen") -> dict:
+    """`lfd demo`'s pick step: one trial with the small default models (trained on first use),
+    its .rrd and pick.md/json in `out`; returns the trial's row."""
+    out = Path(out)
+    m = default_models(objects=(target,))
+    result = evaluate_pick([target], trials=1, seed=seed, prompt_dir=m["prompt"], detector_dir=m["detector"],
+                           cvrzs_root=m["cvrzs"], rerun_dir=out)
+    write_results(result, out / "pick", f"lfd eval pick --default-models --objects {target} --trials 1 --seed {seed}")
+    return result["rows"][0]
+
+
 # ---- the small default models (lfd demo, CI) -------------------------------------------------------
 
 DEFAULT_OBJECTS = ("pen",)
 DEFAULT_SET = {"n_train": 300, "n_test": 30}     # lfd augment images of the nine objects (1-5 per image)
 DEFAULT_DETECTOR = {"backend": "tiny", "model": "tiny-s", "imgsz": 416, "epochs": 30, "batch": 16,
-                    "time_budget_min": 2.0, "threads": 2, "seed": 0}
+                    "cpu_budget_min": 8.0, "threads": 2, "seed": 0}   # CPU time: a wall budget starves on a busy machine
 DEFAULT_PROMPT = {"templates_per_object": 40, "templates_per_distractor": 3, "epochs": 40, "seed": 0}
 DEFAULT_CVRZS = {"epochs": 8, "patience": 3, "max_crops": 300}
 
@@ -430,8 +453,8 @@ def default_models_dir() -> Path:
 def default_models(root: str | Path | None = None, objects=DEFAULT_OBJECTS, progress: bool = True) -> dict:
     """Model folders {prompt, detector, cvrzs} of the small default pick chain, trained into `root`
     (default $LFD_CACHE/pick_default, else ~/.cache/lfd/pick_default) on first use: a 300-image
-    `lfd augment` set of the nine objects, a 2-minute tiny detector, the prompt head on 40 templates
-    per object, and CVR-ZS (k = 5, resnet_tiny) for `objects`.  About 4 CPU-minutes on 2 cores."""
+    `lfd augment` set of the nine objects, a tiny detector for 8 CPU-minutes, the prompt head on 40
+    templates per object, and CVR-ZS (k = 5, resnet_tiny) for `objects`.  About 12 CPU-minutes."""
     root = Path(root) if root is not None else default_models_dir()
     paths = {"prompt": root / "prompt", "detector": root / "detector", "cvrzs": root / "cvrzs"}
     todo = [n for n in objects if not (paths["cvrzs"] / n / "metrics.json").is_file()]

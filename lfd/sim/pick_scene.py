@@ -25,7 +25,7 @@ import numpy as np
 from lfd.sim.containers import material_spec
 from lfd.sim.objects import ONESHOT9, object_spec
 from lfd.sim.scenes import ROBOT_BASE, SCENES, TABLE_HEIGHT, Scene, SceneConfig
-from lfd.sim.workspace import WORKSPACE_CENTRE, WORKSPACE_HALF, Placement, workspace_xml
+from lfd.sim import workspace as _ws   # a module reference: lfd.sim.scenes imports this file at its end
 
 BIN_CENTRE = (0.42, -0.30)        # world x, y: beside the mat (y < -0.165 is outside the top view)
 BIN_INNER_HALF = (0.08, 0.08)     # 16 x 16 cm inside
@@ -36,7 +36,7 @@ MARGIN = 0.01                     # free space between a footprint and the mat's
 
 @dataclass
 class PickScene(Scene):
-    placements: tuple[Placement, ...] = ()
+    placements: tuple[_ws.Placement, ...] = ()
     target: str = ""              # the object the trial asks for (evaluation bookkeeping only)
 
 
@@ -69,30 +69,39 @@ def _footprint(name: str) -> tuple[np.ndarray, tuple[float, float]]:
 
 
 def _inside_mat(corners: np.ndarray) -> bool:
-    lo = np.array(WORKSPACE_CENTRE) - np.array(WORKSPACE_HALF) + MARGIN
-    hi = np.array(WORKSPACE_CENTRE) + np.array(WORKSPACE_HALF) - MARGIN
+    lo = np.array(_ws.WORKSPACE_CENTRE) - np.array(_ws.WORKSPACE_HALF) + MARGIN
+    hi = np.array(_ws.WORKSPACE_CENTRE) + np.array(_ws.WORKSPACE_HALF) - MARGIN
     return bool(np.all(corners >= lo) and np.all(corners <= hi))
 
 
 def random_placements(rng: np.random.Generator, target: str, n_objects: int = 4,
-                      pool: Sequence[str] = ONESHOT9, tries: int = 500) -> list[Placement]:
+                      pool: Sequence[str] = ONESHOT9, tries: int = 200, layouts: int = 20) -> list[_ws.Placement]:
     """The target plus n_objects - 1 other objects of `pool`, at uniform yaw and position on the mat,
-    footprints (grown by GAP) not overlapping each other and MARGIN inside the mat's edge."""
+    footprints (grown by GAP) not overlapping each other and MARGIN inside the mat's edge.  A layout
+    that leaves no room for one object is drawn again (up to `layouts` times) from the same stream."""
+    for _ in range(layouts):
+        out = _layout(rng, target, n_objects, pool, tries)
+        if out is not None:
+            return out
+    raise ValueError(f"no room on the mat for {n_objects} objects in {layouts} layouts; use fewer objects")
+
+
+def _layout(rng, target, n_objects, pool, tries) -> list[_ws.Placement] | None:
     others = [n for n in pool if n != target]
     names = [target] + [str(n) for n in rng.choice(others, size=min(n_objects - 1, len(others)), replace=False)]
-    placed: list[tuple[Placement, np.ndarray]] = []
+    placed: list[tuple[_ws.Placement, np.ndarray]] = []
     for name in names:
         offset, half = _footprint(name)
         for _ in range(tries):
             yaw = float(rng.uniform(-math.pi, math.pi))
-            origin = np.array(WORKSPACE_CENTRE) + rng.uniform(-1, 1, 2) * np.array(WORKSPACE_HALF)
+            origin = np.array(_ws.WORKSPACE_CENTRE) + rng.uniform(-1, 1, 2) * np.array(_ws.WORKSPACE_HALF)
             c, s = math.cos(yaw), math.sin(yaw)
             corners = _corners(origin + np.array([[c, -s], [s, c]]) @ offset, half, yaw)
             if _inside_mat(corners) and not any(rectangles_overlap(corners, q) for _, q in placed):
                 break
         else:
-            raise ValueError(f"no free place on the mat for {name} after {tries} tries; use fewer objects")
-        placed.append((Placement(name, (float(origin[0]), float(origin[1])), yaw), corners))
+            return None
+        placed.append((_ws.Placement(name, (float(origin[0]), float(origin[1])), yaw), corners))
     return [p for p, _ in placed]
 
 
@@ -109,13 +118,13 @@ def _bin() -> str:
     return f'<body name="bin" pos="{cx} {cy} 0">{"".join(geoms)}</body>'
 
 
-def pick_xml(placements: Sequence[Placement], cfg: SceneConfig) -> str:
+def pick_xml(placements: Sequence[_ws.Placement], cfg: SceneConfig) -> str:
     """The workspace MJCF (table, mat, cameras, objects) with the bin added to the world body."""
-    xml = workspace_xml(placements, cfg)
+    xml = _ws.workspace_xml(placements, cfg)
     return xml.replace("</worldbody>", f"{_bin()}</worldbody>", 1).replace('model="workspace"', 'model="pick"', 1)
 
 
-def make_pick_scene(placements: Sequence[Placement], cfg: SceneConfig, target: str = "") -> PickScene:
+def make_pick_scene(placements: Sequence[_ws.Placement], cfg: SceneConfig, target: str = "") -> PickScene:
     return PickScene("pick", pick_xml(placements, cfg), cfg, {}, material_spec(cfg.material), [],
                      robot_base=ROBOT_BASE, placements=tuple(placements), target=target)
 

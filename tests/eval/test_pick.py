@@ -1,0 +1,100 @@
+"""Pick evaluation: seeded scenes, the executor with true grasps, failure reasons, one full trial."""
+
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from lfd.eval import pick as E
+from lfd.policies.pick import Perception, PickPolicy
+from lfd.sim.pick_scene import _corners, _footprint, rectangles_overlap, random_placements
+from lfd.sim.workspace import WORKSPACE_CENTRE, WORKSPACE_HALF
+
+
+def _rects(placements):
+    out = []
+    for p in placements:
+        offset, half = _footprint(p.name)
+        c, s = np.cos(p.yaw), np.sin(p.yaw)
+        out.append(_corners(np.array(p.xy) + np.array([[c, -s], [s, c]]) @ offset, half, p.yaw))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_placements_are_seeded_on_the_mat_and_apart(seed):
+    a = random_placements(np.random.default_rng(seed), "screwdriver", 4)
+    assert a == random_placements(np.random.default_rng(seed), "screwdriver", 4)
+    assert a[0].name == "screwdriver" and len({p.name for p in a}) == 4
+    rects = _rects(a)
+    lo, hi = np.subtract(WORKSPACE_CENTRE, WORKSPACE_HALF), np.add(WORKSPACE_CENTRE, WORKSPACE_HALF)
+    for i, r in enumerate(rects):
+        assert np.all(r >= lo) and np.all(r <= hi)
+        assert not any(rectangles_overlap(r, q) for q in rects[i + 1:])
+
+
+def test_rectangle_overlap_test():
+    sq = _corners(np.zeros(2), (1.0, 1.0), 0.0)
+    assert rectangles_overlap(sq, _corners(np.array([1.9, 0.0]), (1.0, 1.0), 0.0))
+    assert not rectangles_overlap(sq, _corners(np.array([2.1, 0.0]), (1.0, 1.0), 0.0))
+    # a diamond whose corner would poke into the square only if its axes were ignored
+    assert not rectangles_overlap(sq, _corners(np.array([2.3, 2.3]), (1.0, 1.0), np.pi / 4))
+
+
+def _true_perception(scene, target):
+    """The sim's true grasp drawn as the policy would have seen it (an oracle for the executor)."""
+    from lfd.perception.grasp import tips_to_grasp
+    from lfd.sim.workspace import _world_tips, project_px, top_camera
+
+    p = next(p for p in scene.placements if p.name == target)
+    tips = project_px(top_camera(), _world_tips(p))
+    return Perception("oracle", "ok", target, 1.0, grasp_px=np.array(tips_to_grasp(tips[0], tips[1]), float))
+
+
+@pytest.mark.parametrize("target", ["pen", "nut", "screwdriver"])
+def test_true_grasp_puts_the_object_in_the_bin(target):
+    """Executor and gripper physics on their own: the true grasp, exact camera, must succeed."""
+    from lfd.sim.calibration import CameraCalibration, true_camera
+    from lfd.sim.pick_scene import in_bin
+    from lfd.sim.workspace import top_camera
+
+    K, T = true_camera(top_camera())
+    policy = PickPolicy(None, CameraCalibration(K, np.zeros(5), T, 0.0, (0, 0)))
+    spec = E.TrialSpec(target, E.trial_seed(0, target, 0))
+    scene, model, data, ctl = E.setup_trial(spec)
+    out = E.execute(model, data, ctl, policy.plan(_true_perception(scene, target), E.tcp(ctl)[0]), target)
+    assert not out["unreachable"] and out["lifted"]
+    assert in_bin(data.xpos[model.body(target).id])
+
+
+def test_failure_reasons_in_order():
+    out = {"unreachable": False, "lifted": False}
+    seen = Perception("take the pen", "rejected_prompt")
+    assert E.failure_reason(seen, None, "pen", out) == "prompt rejected"
+    assert E.failure_reason(Perception("p", "ok", "spoon"), "spoon", "pen", out) == "wrong object"
+    assert E.failure_reason(Perception("p", "ok", "pen"), "spoon", "pen", out) == "wrong object"
+    assert E.failure_reason(Perception("p", "not_detected", "pen"), None, "pen", out) == "not detected"
+    assert E.failure_reason(Perception("p", "refused", "pen"), "pen", "pen", out) == "refused"
+    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "unreachable": True}) == "unreachable"
+    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", out) == "grasp missed"
+    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "lifted": True}) == "slipped"
+
+
+def test_one_full_trial_with_the_default_models(tmp_path):
+    """prompt -> detector -> CVR-ZS -> calibrated camera -> Panda -> bin, logged to a valid .rrd."""
+    from conftest import venv_tool
+
+    models = E.default_models(progress=False)
+    result = E.evaluate_pick(["pen"], trials=1, seed=0, prompt_dir=models["prompt"],
+                             detector_dir=models["detector"], cvrzs_root=models["cvrzs"], rerun_dir=tmp_path)
+    row = result["rows"][0]
+    assert row["reason"] in ("ok",) + E.REASONS
+    assert row["seen"] == "pen"                               # the prompt classifier named the object
+    err = result["calibration"]["errors"]
+    assert err["focal_rel_error"] < 0.01 and err["position_error_m"] < 0.005   # the issue's calibration bar
+    rrd = list(tmp_path.glob("pick_pen_*.rrd"))
+    assert len(rrd) == 1
+    subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd[0])], check=True, capture_output=True)
+    md, js = E.write_results(result, tmp_path / "pick", "lfd eval pick --default-models --objects pen --trials 1")
+    assert "| pen |" in md.read_text() and js.is_file()

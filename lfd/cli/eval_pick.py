@@ -53,10 +53,12 @@ def run(args: argparse.Namespace) -> int:
         raise LfdUserError("pass --prompt-model, --detector and --cvrzs (model folders), or --default-models")
     else:
         dirs = (args.prompt_model, args.detector, args.cvrzs)
+    command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     result = evaluate_pick(args.objects, args.trials, args.seed, prompt_dir=dirs[0], detector_dir=dirs[1],
                            cvrzs_root=dirs[2], rerun_dir=args.rerun_dir, n_objects=args.n_objects,
-                           progress=not args.no_progress)
-    md, js = write_results(result, args.out, "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+                           progress=not args.no_progress,
+                           on_trial=lambda r: write_results(r, args.out, command))   # a cut run keeps its trials
+    md, js = write_results(result, args.out, command)
     for name, s in result["summary"].items():
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items() if v)
         print(f"{name:14s} success {s['success_rate']:.2f} ({s['trials']} trials){'; ' + fails if fails else ''}")

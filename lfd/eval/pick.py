@@ -323,8 +323,9 @@ class TrialRecorder:
         rec.log("prompt", rr.TextDocument(f"{seen.prompt} -> {seen.object} ({seen.prompt_conf:.2f}); {seen.status}"),
                 static=True)
         if seen.box is not None:
-            rec.log("world/camera/image/detection", rr.Boxes2D(array=seen.box, array_format=rr.Box2DFormat.XYXY,
-                                                               labels=[f"{seen.object} {seen.det_conf:.2f}"]), static=True)
+            label = f"{seen.object} {seen.det_conf:.2f}"
+            box = rr.Boxes2D(array=seen.box, array_format=rr.Box2DFormat.XYXY, labels=[label])
+            rec.log("world/camera/image/detection", box, static=True)
         if seen.grasp_px is not None:
             from lfd.policies.pick import grasp_tips_px
 
@@ -369,8 +370,13 @@ def summary(rows: list[dict], objects: list[str]) -> dict:
 
 
 def evaluate_pick(objects: list[str], trials: int = 20, seed: int = 0, *, prompt_dir, detector_dir, cvrzs_root,
-                  rerun_dir=None, n_objects: int = 4, progress: bool = False, calib_seed: int = 0) -> dict:
-    """`trials` trials per object; a dict of calibration (with its errors vs truth), rows and summary."""
+                  rerun_dir=None, n_objects: int = 4, progress: bool = False, calib_seed: int = 0,
+                  on_trial=None) -> dict:
+    """`trials` trials per object; a dict of calibration (with its errors vs truth), rows and summary.
+
+    Trials run round-robin over the objects (trial 0 of each, then trial 1, ...), and `on_trial`
+    gets the result so far after each one, so a run cut short still covers every object evenly.
+    """
     from tqdm import tqdm
 
     from lfd.policies.pick import PickModels, PickPolicy
@@ -382,21 +388,26 @@ def evaluate_pick(objects: list[str], trials: int = 20, seed: int = 0, *, prompt
     cal = {"errors": calib.errors(top_camera()), "rms_px": calib.rms_px, "views": list(calib.views),
            "cpu_s": round(time.process_time() - t0, 1)}
     policy = PickPolicy(PickModels.load(prompt_dir, detector_dir, cvrzs_root), calib)
-    specs = [TrialSpec(o, trial_seed(seed, o, i), n_objects) for o in objects for i in range(trials)]
-    rows = []
+    specs = [TrialSpec(o, trial_seed(seed, o, i), n_objects) for i in range(trials) for o in objects]
+    result = {"objects": objects, "trials": trials, "seed": seed, "n_objects": n_objects,
+              "models": {"prompt": str(prompt_dir), "detector": str(detector_dir), "cvrzs": str(cvrzs_root)},
+              "calibration": cal, "rows": []}
     for spec in tqdm(specs, desc="eval pick", disable=not progress):
         rrd = None if rerun_dir is None else Path(rerun_dir) / f"pick_{spec.target}_{spec.seed}.rrd"
-        rows.append(run_trial(policy, spec, rrd))
-    return {"objects": objects, "trials": trials, "seed": seed, "models": {"prompt": str(prompt_dir),
-            "detector": str(detector_dir), "cvrzs": str(cvrzs_root)}, "calibration": cal, "rows": rows,
-            "summary": summary(rows, objects), "cpu_s": round(time.process_time() - t0, 1)}
+        result["rows"].append(run_trial(policy, spec, rrd))
+        result.update(summary=summary(result["rows"], objects), cpu_s=round(time.process_time() - t0, 1))
+        if on_trial is not None:
+            on_trial(result)
+    return result
 
 
 def markdown(result: dict, command: str) -> str:
     """The results table (with seed 003 Table 3 beside it), failure breakdown and calibration errors."""
-    e = result["calibration"]["errors"]
+    e, views = result["calibration"]["errors"], result["calibration"]["views"]
     lines = [f"# Pick-and-place on the simulated Panda\n\nRegenerate with:\n\n    {command}\n",
-             f"{result['trials']} trials per object, seed {result['seed']}, CPU {result['cpu_s']:.0f} s in all.  "
+             f"{result['trials']} trials per object asked for, {len(result['rows'])} of "
+             f"{result['trials'] * len(result['objects'])} ran; seed {result['seed']}, {result['n_objects']} objects "
+             f"on the mat per trial, CPU {result['cpu_s']:.0f} s in all.  "
              "Success: the object ends inside the bin.  Paper: seed 003 Table 3 (real Niryo Ned, 20 trials).\n",
              "| object | success | paper | trials | " + " | ".join(REASONS) + " | median grasp error (mm) |",
              "|---|---|---|---|" + "---|" * len(REASONS) + "---|"]
@@ -408,7 +419,7 @@ def markdown(result: dict, command: str) -> str:
     lines += ["", "Calibration (lfd.sim.calibration.calibrate, against the sim's truth): focal length "
               f"{100 * e['focal_rel_error']:.3f} %, principal point {e['principal_point_px']:.2f} px, camera position "
               f"{1000 * e['position_error_m']:.2f} mm, rotation {e['rotation_error_deg']:.3f} deg "
-              f"({result['calibration']['views'][0]} intrinsic and {result['calibration']['views'][1]} hand-eye views).", ""]
+              f"({views[0]} intrinsic and {views[1]} hand-eye views).", ""]
     return "\n".join(lines)
 
 
@@ -439,7 +450,7 @@ def demo_pick(out: str | Path, seed: int = 0, target: str = "pen") -> dict:
 DEFAULT_OBJECTS = ("pen",)
 DEFAULT_SET = {"n_train": 300, "n_test": 30}     # lfd augment images of the nine objects (1-5 per image)
 DEFAULT_DETECTOR = {"backend": "tiny", "model": "tiny-s", "imgsz": 416, "epochs": 30, "batch": 16,
-                    "cpu_budget_min": 8.0, "threads": 2, "seed": 0}   # CPU time: a wall budget starves on a busy machine
+                    "cpu_budget_min": 8.0, "threads": 2, "seed": 0}   # CPU, not wall: a busy machine starves it
 DEFAULT_PROMPT = {"templates_per_object": 40, "templates_per_distractor": 3, "epochs": 40, "seed": 0}
 DEFAULT_CVRZS = {"epochs": 8, "patience": 3, "max_crops": 300}
 

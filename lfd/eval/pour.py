@@ -34,8 +34,10 @@ class TrialSpec:
 
 
 def live_config(spec: TrialSpec, demo):
-    """Seeded placement: the target in the far half of the workspace, the source elsewhere, both
-    reachable and at least the scene's minimum gap apart."""
+    """Seeded placement: the target where the demo's source-target relation keeps the aligned source
+    in the Panda's reach (far from the robot when the demo poured away from it, near otherwise),
+    the source elsewhere, at least the scene's minimum gap plus 4 cm apart.  (A scene layout the
+    evaluation chooses; the policy is told nothing of it.)"""
     from lfd.sim.camera import CameraConfig
     from lfd.sim.containers import container_spec
     from lfd.sim.scenes import SceneConfig
@@ -46,9 +48,11 @@ def live_config(spec: TrialSpec, demo):
     if not np.allclose(camera.world_from_camera, cam.world_from_camera, atol=1e-6):
         raise ValueError("the dataset's camera is not the sim's default camera pose; pass a matching CameraConfig")
     need = container_spec(spec.source).rim_radius + container_spec(spec.target).rim_radius + 0.05
+    away = demo.source.center[0] <= demo.target.center[0]   # the demo poured away from the robot (+x)
+    tx = (0.50, 0.56) if away else (0.32, 0.40)
     for _ in range(100):
-        tgt = (rng.uniform(0.50, 0.56), rng.uniform(-0.10, 0.10))
-        src = (rng.uniform(0.32, 0.48), rng.uniform(-0.18, 0.18))
+        tgt = (rng.uniform(*tx), rng.uniform(-0.10, 0.10))
+        src = (rng.uniform(0.32, 0.48) if away else rng.uniform(0.45, 0.60), rng.uniform(-0.18, 0.18))
         if math.dist(src, tgt) >= need:
             break
     n = spec.n_material or LIVE_COUNTS[spec.material]

@@ -133,7 +133,7 @@ def write_markdown(res: dict, path: Path) -> None:
     lines += ["## Headline: the demo's own containers and material", "",
               "| policy | trials | success | clean | poured | deviation | spillage | DTW (mm) |",
               "|---|---|---|---|---|---|---|---|",
-              _metrics_line("ours (align + replay)", [r for r in ours if _is_own(r, r0)]),
+              _metrics_line("ours (align + replay)", [r for r in ours if _is_own(r, r0) and r["demo_material"] == main]),
               _metrics_line("DINOBot-style baseline", [r for r in base if _is_own(r, r0) and r["demo_material"] == main]), ""]
     lines += _grid(t91, lambda r: r["source"], lambda r: r["target"], names, names,
                    f"Table 9.1: success per source x target container (demo: {r0[0]} -> {r0[1]}, {r0[2]})",
@@ -141,9 +141,11 @@ def write_markdown(res: dict, path: Path) -> None:
     both = [r for r in rows if r["table"] in ("9.2", "baseline")]
     lines += _grid(t92, lambda r: r["material"], lambda r: r["demo_material"], mats, mats,
                    "Table 9.2: success per live material (rows) x demo material (columns), ours", "live", "demo")
-    lines += _grid([r for r in both if r["policy"] == "dinobot"], lambda r: r["material"], lambda r: r["demo_material"],
-                   mats, mats, "Table 9.2, DINOBot-style baseline (demo material = the demo it was given; it "
-                   "retrieves from all)", "live", "demo")
+    bl = [r for r in both if r["policy"] == "dinobot" and r["demo_material"] == main]
+    demos_hit = sorted({r.get("demo", "-") for r in bl})
+    lines += _grid(bl, lambda r: r["material"], lambda r: r.get("demo", "-"), mats, demos_hit,
+                   "Table 9.2, DINOBot-style baseline: live material (rows) x the demo it retrieved from all "
+                   "datasets (columns)", "live", "retrieved")
     cat = [r for r in t91 if kind(r["source"]) in ("cup", "bottle") and kind(r["target"]) in ("cup", "bottle")]
     lines += _grid(cat, lambda r: kind(r["source"]) + "s", lambda r: kind(r["target"]) + "s", ["cups", "bottles"],
                    ["cups", "bottles"], "Table 9.3: success per container category (from Table 9.1's trials)",

@@ -1,0 +1,82 @@
+"""Pour policy pieces: action integration, alignment, role matching, grasps, retrieval."""
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from lfd.policies.pour import (Cyl, DemoRef, aligned_start, grasp_candidates, match_roles, reference_path,
+                               top_radius, MAX_OPENING)
+
+
+def _demo(src=Cyl(np.array([0.3, 0.1, 0.8]), np.array([0, 0, 1.0]), 0.048, 0.1),
+          tgt=Cyl(np.array([0.55, 0.0, 0.81]), np.array([0, 0, 1.0]), 0.058, 0.12), n=10):
+    return DemoRef(src, tgt, np.zeros((n, 3)), np.zeros((n, 3)), 30.0, None, np.zeros((8, 8, 3), np.uint8))
+
+
+def test_reference_path_integrates_actions():
+    n = 20
+    disp = np.tile([0.01, 0.0, 0.002], (n, 1))
+    rv = np.tile([0.0, 0.05, 0.0], (n, 1))
+    c, R = reference_path(np.array([0.3, 0.0, 0.8]), disp, rv)
+    assert c.shape == (n, 3) and R.shape == (n, 3, 3)
+    # action t takes frame t to t+1: frame k is the start plus k actions
+    np.testing.assert_allclose(c[-1], [0.3 + 0.01 * (n - 1), 0.0, 0.8 + 0.002 * (n - 1)])
+    angle = np.linalg.norm(Rotation.from_matrix(R[-1]).as_rotvec())
+    assert angle == pytest.approx(0.05 * (n - 1))
+
+
+def test_aligned_start_keeps_demo_offset_and_own_height():
+    demo = _demo()
+    src = Cyl(np.array([0.4, -0.2, 0.8]), np.array([0, 0, 1.0]), 0.048, 0.1)
+    tgt = Cyl(np.array([0.6, 0.05, 0.81]), np.array([0, 0, 1.0]), 0.058, 0.12)
+    s = aligned_start(src, tgt, demo)
+    np.testing.assert_allclose(s[:2] - tgt.center[:2], demo.source.center[:2] - demo.target.center[:2])
+    assert s[2] == pytest.approx(src.center[2])
+
+
+def test_match_roles_by_size_either_order():
+    demo = _demo()
+    small = Cyl(np.array([0.6, 0.1, 0.8]), np.array([0, 0, 1.0]), 0.049, 0.099)
+    large = Cyl(np.array([0.3, 0.0, 0.81]), np.array([0, 0, 1.0]), 0.057, 0.121)
+    assert match_roles([small, large], demo) == (small, large)
+    assert match_roles([large, small], demo) == (small, large)
+    with pytest.raises(ValueError):
+        match_roles([small], demo)
+
+
+def test_grasps_pinch_the_rim_or_take_a_narrow_top_whole():
+    cup = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.048, 0.1, top_radius=0.048)
+    for name, g in grasp_candidates(cup, np.array([1.0, 0, 0])):
+        assert name.startswith("rim")
+        assert np.hypot(*g.pos[:2]) == pytest.approx(0.046)          # on the wall, inside the outer surface
+        np.testing.assert_allclose(g.rot[:, 2], [0, 0, -1])           # top-down approach
+        assert abs(g.rot[:, 1] @ g.pos / 0.046) == pytest.approx(1)   # fingers close across the wall
+        np.testing.assert_allclose(g.rot.T @ g.rot, np.eye(3), atol=1e-12)
+    neck = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.042, 0.17, top_radius=0.026)
+    for name, g in grasp_candidates(neck, np.array([0, 1.0, 0])):
+        assert name.startswith("whole") and np.hypot(*g.pos[:2]) == 0.0
+        assert 2 * neck.top_radius < MAX_OPENING
+
+
+def test_top_radius_sees_a_bottle_neck():
+    rng = np.random.default_rng(0)
+    z = rng.uniform(0, 0.17, 4000)
+    phi = rng.uniform(0, np.pi, 4000)            # the near half, as one camera sees it
+    r = np.where(z > 0.125, 0.026, 0.042)
+    pts = np.c_[r * np.cos(phi), r * np.sin(phi), z]
+    cyl = Cyl(np.array([0, 0, 0.085]), np.array([0, 0, 1.0]), 0.042, 0.17)
+    assert top_radius(pts, cyl) == pytest.approx(0.026, abs=0.001)
+
+
+def test_dinobot_retrieves_the_matching_image():
+    from lfd.policies.dinobot import descriptor, retrieve
+
+    rng = np.random.default_rng(1)
+    a = rng.integers(0, 255, (48, 64, 3), dtype=np.uint8)
+    b = np.zeros_like(a)
+    b[..., 0] = 200                                  # a red image
+    da, db = _demo(), _demo()
+    da.first_rgb, db.first_rgb = a, b
+    noisy = np.clip(b.astype(int) + rng.integers(-10, 10, b.shape), 0, 255).astype(np.uint8)
+    assert retrieve(noisy, [da, db]) is db
+    assert descriptor(a) @ descriptor(a) == pytest.approx(1.0)

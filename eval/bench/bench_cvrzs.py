@@ -5,8 +5,8 @@
 
 Members are untrained (latency does not depend on the weights), in eval mode, under no_grad; the
 input is already preprocessed.  The ensemble time includes the Z-score selection (Eq. 7-10).
-Each cell is the median of --repeats timed calls after two warm-up calls.  The acceptance target
-is ensemble / one <= 2 at the same batch size.
+Each cell is the median of --repeats timed calls after two warm-up calls, the three variants
+timed in turn within each repeat.  The acceptance target is ensemble / one <= 2 at the same batch.
 """
 
 from __future__ import annotations
@@ -20,14 +20,18 @@ import time
 CONFIGS = {"small": ("resnet_tiny", 64), "paper": ("resnet34", 128)}   # train/cvrzs_{small,paper}.yaml
 
 
-def median_ms(fn, repeats: int) -> float:
-    fn(), fn()
-    times = []
+def interleaved_ms(fns: list, repeats: int) -> list[float]:
+    """Median ms of each function, timed in turn within every repeat so that a change in the
+    machine's load (shared cores) hits all of them alike."""
+    for fn in fns:
+        fn(), fn()
+    times = [[] for _ in fns]
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1000 * statistics.median(times)
+        for fn, t in zip(fns, times):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [1000 * statistics.median(t) for t in times]
 
 
 def bench(name: str, batches: list[int], k: int, repeats: int) -> list[str]:
@@ -43,9 +47,8 @@ def bench(name: str, batches: list[int], k: int, repeats: int) -> list[str]:
     for b in batches:
         x = torch.randn(b, 3, size, size)
         with torch.no_grad():
-            t_one = median_ms(lambda: one(x), repeats)
-            t_ens = median_ms(lambda: ens.predict(x), repeats)
-            t_seq = median_ms(lambda: ens.combine(ens.forward_sequential(x)), repeats)
+            t_one, t_ens, t_seq = interleaved_ms(
+                [lambda: one(x), lambda: ens.predict(x), lambda: ens.combine(ens.forward_sequential(x))], repeats)
         rows.append(f"| {name} ({backbone}, {size}x{size}) | {b} | {t_one:.2f} | {t_ens:.2f} | {t_seq:.2f} "
                     f"| {t_ens / t_one:.2f}x | {t_seq / t_one:.2f}x |")
     return rows

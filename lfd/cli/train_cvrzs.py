@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import shlex
 import time
 from pathlib import Path
@@ -130,10 +131,11 @@ def run(args: argparse.Namespace) -> int:
         if name not in known:
             raise LfdUserError(f"--object {name}: not in {args.data}; objects: {', '.join(known)}")
     out = args.out or DEFAULT_OUT / args.data.resolve().name
-    t0 = time.perf_counter()
+    t0, c0, load = time.perf_counter(), time.process_time(), os.getloadavg()[0]
     metrics = {name: _train_one(args, name, job, out / name) for name in objects}
     results = args.results or out / "results"
-    write_results(results, metrics, job, command_line(args), time.perf_counter() - t0)
+    clock = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0, "load_average_at_start": load}
+    write_results(results, metrics, job, command_line(args), clock)
     print(f"results: {results}.md, {results}.json")
     return 0
 
@@ -299,7 +301,7 @@ def table_uncertainty(metrics: dict[str, dict]) -> list[str]:
     return lines
 
 
-def setup_text(job, metrics: dict[str, dict], seconds: float) -> list[str]:
+def setup_text(job, metrics: dict[str, dict], clock: dict) -> list[str]:
     m, t, d = job.model, job.train, job.data
     train_s = sum(x["seconds"] for mm in metrics.values() for x in mm["members"])
     epochs = [x["epochs"] for mm in metrics.values() for x in mm["members"]]
@@ -309,15 +311,39 @@ def setup_text(job, metrics: dict[str, dict], seconds: float) -> list[str]:
             f"- CVR-ZS: k = {t.k}, s = {t.n_selected}; Adam, lr stages {', '.join(map(str, t.lr_stages))}, at most "
             f"{t.epochs} epochs per stage, patience {t.patience}, batch {t.batch_size}, {t.loss} loss, seed {t.seed}.",
             f"- Data: at most {d.max_crops} training and {d.max_test_crops} test crops per object; "
-            f"epochs run per member {min(epochs)}-{max(epochs)}; training {train_s / 60:.1f} min of "
-            f"{job.threads}-thread CPU time in all (this run's wall time {seconds / 60:.1f} min).",
+            f"epochs run per member {min(epochs)}-{max(epochs)}; training wall time {train_s / 60:.1f} min "
+            f"({job.threads} torch threads); this run: {clock['wall_s'] / 60:.1f} min wall, {clock['cpu_s'] / 60:.1f} "
+            f"min CPU, load average {clock['load_average_at_start']:.1f} at its start (2 shared cores).",
             "- L1 units: the mean absolute difference over the normalised outputs X/W, Y/H, M/max(W, H) and "
             + ("(1 + cos 2A)/2, (1 + sin 2A)/2" if m.angle_encoding == "doubled" else "(A mod pi)/pi")
             + ", each in [0, 1] (lfd/models/grasp_regressor.py); the paper's L1 is on its own normalised outputs, "
             "so compare the relative improvements, not the absolute values."]
 
 
-def write_results(prefix: Path, metrics: dict[str, dict], job, command: str, seconds: float) -> None:
+def results_plot(path: Path, metrics: dict[str, dict], p: dict) -> None:
+    """Grouped bars: the four L1s per object and pooled, single with its std over the k members."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = {**{o: m["l1"] for o, m in metrics.items()}, "pooled": p}
+    keys = ("single", "mean", "kmeans", "cvrzs")
+    fig, ax = plt.subplots(figsize=(1.6 + 1.3 * len(rows), 3.6), dpi=100)
+    for j, key in enumerate(keys):
+        xs = [i + (j - 1.5) * 0.2 for i in range(len(rows))]
+        ys = [r[key]["mean"] if key == "single" else r[key] for r in rows.values()]
+        err = [r["single"]["std"] for r in rows.values()] if key == "single" else None
+        ax.bar(xs, ys, 0.2, yerr=err, capsize=2, label="single (k alone)" if key == "single" else key)
+    ax.set_xticks(range(len(rows)), list(rows))
+    ax.set(ylabel="test L1, normalised outputs", title="CVR-ZS combiners (seed 003 Tables 1-2)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def write_results(prefix: Path, metrics: dict[str, dict], job, command: str, clock: dict) -> None:
     import json
     from datetime import date
 
@@ -325,13 +351,15 @@ def write_results(prefix: Path, metrics: dict[str, dict], job, command: str, sec
     k, s = job.train.k, job.train.n_selected
     md = ["# CVR-ZS grasp regressors: combiners (seed 003 Table 1) and objects (Table 2)", "",
           "Regenerate with", "", f"    {command}", "", f"Measured {date.today().isoformat()}.", "",
-          *setup_text(job, metrics, seconds), "",
+          *setup_text(job, metrics, clock), "",
           f"## Table 1: combiners, pooled over {len(metrics)} objects ({p['n_test']} test crops)", "",
-          *table1(p, ci, k, s), "", "## Table 2: per object (L1)", "", *table2(metrics), "",
+          *table1(p, ci, k, s), "", f"![L1 per object and combiner]({prefix.name}.png)", "",
+          "## Table 2: per object (L1)", "", *table2(metrics), "",
           "## The same, in crop pixels and degrees", "", *table_px(metrics), "",
           "## Uncertainty: the spread of the selected models", "", *table_uncertainty(metrics), ""]
     prefix.parent.mkdir(parents=True, exist_ok=True)
+    results_plot(Path(f"{prefix}.png"), metrics, p)
     Path(f"{prefix}.md").write_text("\n".join(md))
-    doc = {"command": command, "date": date.today().isoformat(), "seconds": seconds, "job": job.to_dict(),
+    doc = {"command": command, "date": date.today().isoformat(), **clock, "job": job.to_dict(),
            "table1": p, "bootstrap_95ci_percent": ci, "paper": PAPER, "objects": metrics}
     Path(f"{prefix}.json").write_text(json.dumps(doc, indent=1) + "\n")

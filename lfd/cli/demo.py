@@ -3,9 +3,9 @@
     lfd demo                 # writes ./lfd-demo/
     lfd demo --out /tmp/d --seed 3
 
-Now: records a scripted pouring demo, builds a LeRobot dataset from it (container cylinders,
-hand keypoints, state and action) and writes the episode as a rerun recording.  The pick and pour
-evaluations join as they land.
+Records a scripted pouring demo, builds a LeRobot dataset from it (container cylinders, hand
+keypoints, state and action), writes the episode as a rerun recording, then pours once with the
+simulated Panda from that dataset (alignment from a live RGB-D frame, replay of the demo's actions).
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("lfd-demo"),
                    help="output folder (replaced if an earlier `lfd demo` made it)")
-    p.add_argument("--seed", type=int, default=0, help="demo seed")
+    p.add_argument("--seed", type=int, default=4, help="demo seed (4: the small cup poured into the large one)")
+    p.add_argument("--material", default="beads", help="pouring material of the demo (see `lfd sim scenes`)")
     p.add_argument("--duration", type=float, default=None, help="demo length in seconds (default: from the seed)")
     p.set_defaults(func=run)
 
@@ -46,19 +47,26 @@ def run(args) -> int:
     out: Path = args.out
     _prepare(out)
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"
-    print(f"[1/3] recording a scripted pour (seed {args.seed}) ...")
-    summary = record_demo(demo, seed=args.seed, duration=args.duration, progress=True)
+    print(f"[1/4] recording a scripted pour (seed {args.seed}) ...")
+    summary = record_demo(demo, seed=args.seed, duration=args.duration, material=args.material, progress=True)
     print(f"      {summary['frames']} frames, '{summary['task']}', material in target at the end: "
           f"{summary['final_counts']['target']}/{summary['n_material']}")
-    print("[2/3] building a LeRobot dataset from it ...")
+    print("[2/4] building a LeRobot dataset from it ...")
     built = build_dataset([demo], ds, repo_id="lfd/demo")
     q = built["report"][0]
     print(f"      {built['frames']} frames; source cylinder valid in {q['source_valid_share']:.0%} of frames, "
           f"target in {q['target_valid_share']:.0%}")
-    print("[3/3] writing the episode as a rerun recording ...")
+    print("[3/4] writing the episode as a rerun recording ...")
     log_episode(ds, 0, save=rrd)
+    print("[4/4] pouring it with the simulated Panda (one seeded trial, perception on a live frame) ...")
+    from lfd.eval.pour import evaluate_pour
+
+    t = evaluate_pour(ds, trials=1, seed=args.seed, rerun_dir=out / "pour")["trials"][0]
+    print(f"      {'success' if t['success'] else 'failure'}: poured {t['poured_fraction']:.0%}, "
+          f"spilled {t['spillage']:.0%}, DTW {1000 * (t['dtw_m'] or 0):.0f} mm ({t['reason']})")
     print(f"\noutputs in {out.resolve()}:")
     print(f"  {demo}/      demo folder (format: datasets/README.md)")
     print(f"  {ds}/   LeRobot v3 dataset: lfd dataset info {ds}")
     print(f"  {rrd}  view it with: rerun {rrd}")
+    print(f"  {out / 'pour'}/      the robot's pour as a rerun recording")
     return 0

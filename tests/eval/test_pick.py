@@ -83,7 +83,7 @@ def test_failure_reasons_in_order():
 
 def test_one_full_trial_with_the_default_models(tmp_path):
     """prompt -> detector -> CVR-ZS -> calibrated camera -> Panda -> bin, logged to a valid .rrd."""
-    from conftest import venv_tool
+    from tests.conftest import venv_tool
 
     models = E.default_models(progress=False)
     result = E.evaluate_pick(["pen"], trials=1, seed=0, prompt_dir=models["prompt"],

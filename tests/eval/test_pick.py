@@ -81,6 +81,16 @@ def test_failure_reasons_in_order():
     assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "lifted": True}) == "slipped"
 
 
+def _default_models_cached() -> bool:
+    root = E.default_models_dir()
+    return all((root / p / "config.json").is_file() for p in ("prompt", "detector")) and \
+        all((root / "cvrzs" / n / "metrics.json").is_file() for n in E.DEFAULT_OBJECTS)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not _default_models_cached(),
+                    reason="default pick models not cached; training them takes ~12 CPU-min "
+                           "(python -c 'from lfd.eval.pick import default_models; default_models()')")
 def test_one_full_trial_with_the_default_models(tmp_path):
     """prompt -> detector -> CVR-ZS -> calibrated camera -> Panda -> bin, logged to a valid .rrd."""
     from tests.conftest import venv_tool

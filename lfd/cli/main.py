@@ -11,11 +11,11 @@ mediapipe, lerobot) inside their `run` functions so that `lfd --help` stays inst
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import sys
 
 from lfd import __version__
+from lfd.cli.registry import register_modules
 from lfd.errors import LfdUserError
 
 # verb -> module defining `register(subparsers)`; the order is the order shown in --help.
@@ -43,12 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"lfd {__version__}")
     sub = parser.add_subparsers(dest="verb", metavar="VERB")
-    for verb, module in VERBS.items():
-        try:
-            importlib.import_module(module).register(sub)
-        except ModuleNotFoundError as exc:
-            if exc.name != module:  # a real import error inside the verb module
-                raise
+    register_modules(sub, VERBS.values())
     return parser
 
 

@@ -11,7 +11,8 @@ works while other models are still being written.
 from __future__ import annotations
 
 import argparse
-import importlib
+
+from lfd.cli.registry import register_modules
 
 # subcommand -> module; the order is the order shown in `lfd train --help`.
 SUBCOMMANDS: dict[str, str] = {
@@ -26,9 +27,4 @@ def register(sub: argparse._SubParsersAction) -> None:
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     s = p.add_subparsers(dest="train_model", metavar="MODEL")
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
-    for module in SUBCOMMANDS.values():
-        try:
-            importlib.import_module(module).register(s)
-        except ModuleNotFoundError as exc:
-            if exc.name != module:  # a real import error inside the subcommand module
-                raise
+    register_modules(s, SUBCOMMANDS.values())

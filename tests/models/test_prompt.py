@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import socket
 
@@ -82,16 +83,22 @@ def test_minilm_is_384_d_and_offline(no_network):
     assert no_network == []
 
 
-def test_held_out_paraphrases_and_unknown_objects(small_classifier, no_network):
+def test_held_out_paraphrases_and_unknown_objects(small_classifier, minilm, no_network):
     clf, stats = small_classifier
     assert stats["known"] == 3 * 80
-    m = P.evaluate_prompts(clf, unknown_objects=P.EVAL_UNKNOWN[::3])     # every third: 17 objects
+    unknown = P.EVAL_UNKNOWN[::3]                                   # every third: 17 objects
+    m = P.evaluate_prompts(clf, unknown_objects=unknown)
     assert m["n_known"] == 3 * len(P.EVAL_TEMPLATES) and m["n_unknown"] == 17 * len(P.EVAL_TEMPLATES)
-    assert m["accuracy"] >= 0.95                   # the acceptance bar, on this reduced recipe too
-    assert m["unknown_rejected"] >= 0.8            # full recipe: >= 0.9 (eval/results/prompt_oneshot9.md)
-    r = clf.classify(["could you pass the glue stick to me", "hand over the trombone"])
-    assert r[0].object == "glue_stick"
-    assert r[1].object is None or r[1].confidence >= clf.cfg.threshold
+    assert m["accuracy"] >= 0.95                   # the acceptance bar holds on this reduced recipe too
+    # Rejection comes from the distractors (full recipe: 0.95, eval/results/prompt_oneshot9.md): the same
+    # sentences with the distractor term switched off leave a plain softmax, confident on any noun.
+    texts, labels = P.training_sentences(clf.cfg)
+    cfg0 = dataclasses.replace(clf.cfg, outlier_weight=0.0)
+    head0, _ = P.fit_head(minilm.encode(texts), torch.from_numpy(labels), cfg0, progress=False)
+    m0 = P.evaluate_prompts(P.PromptClassifier(minilm, head0, cfg0), unknown_objects=unknown)
+    assert m["unknown_rejected"] > 2 * m0["unknown_rejected"] and m["unknown_rejected"] > 0.5
+    r = clf.classify(["could you pass the glue stick to me", "take the pen"])
+    assert [x.object for x in r] == ["glue_stick", "pen"]
     with pytest.raises(LfdUserError, match="prompt 2: empty prompt"):
         clf.classify(["take the pen", " "])
     assert no_network == []

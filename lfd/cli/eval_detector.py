@@ -5,7 +5,7 @@
 
 Writes to OUT: metrics.json, metrics.md (the command that regenerates it at the top),
 confusion_matrix.png, pr_curve.png, f1_curve.png (the construction thesis's Figures 5.1-5.3) and
-predictions.png (a grid of test images with the detections at --conf drawn).  AP is COCO-style
+predictions.jpg (a grid of test images with the detections at --conf drawn).  AP is COCO-style
 (101-point interpolation) computed by lfd.models.detector.metrics; precision, recall, F1 and the
 false-absence/false-presence rates are taken at --conf, the absence threshold (seed 003 §3.2).
 """
@@ -51,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
     plots = write_plots(report, extras, out)
     summary = {**report.summary(), "data": str(data), "split": args.split, "model": str(args.model),
                "backend": meta["backend"], "model_name": meta.get("model_name"), "imgsz": meta["imgsz"],
+               "input_wh": meta.get("input_wh", [meta["imgsz"], meta["imgsz"]]),
+               "budget": {k: meta["config"].get(k) for k in ("cpu_budget_min", "time_budget_min", "threads")},
                "training": {**meta.get("timing", {}), **{k: v for k, v in meta.get("train", {}).items() if k != "history"}},
                "confusion_matrix": report.confusion.tolist(), "plots": {k: p.name for k, p in plots.items()}}
     (out / "metrics.json").write_text(json.dumps(summary, indent=2))
@@ -80,7 +82,8 @@ def markdown(s: dict, names: list[str], cmd: str) -> str:
 
 Regenerate: `{cmd}`
 
-Model `{s['model']}` (backend `{s['backend']}`, {s['model_name']}, {s['imgsz']} px); training: {budget}.
+Model `{s['model']}` (backend `{s['backend']}`, {s['model_name']}, input {s['input_wh'][0]}x{s['input_wh'][1]} px);
+training from scratch: {budget}; budget {_budget(s['budget'])}.
 
 | metric | value |
 |---|---|
@@ -101,8 +104,15 @@ Model `{s['model']}` (backend `{s['backend']}`, {s['model_name']}, {s['imgsz']} 
 
 ![confusion matrix](confusion_matrix.png) ![PR curve](pr_curve.png) ![F1 curve](f1_curve.png)
 
-![predictions](predictions.png)
+![predictions](predictions.jpg)
 """
+
+
+def _budget(b: dict) -> str:
+    parts = [f"{b['cpu_budget_min']:g} CPU-minutes" if b.get("cpu_budget_min") else "",
+             f"{b['time_budget_min']:g} wall-clock minutes" if b.get("time_budget_min") else ""]
+    text = " or ".join(p for p in parts if p) or "epochs only"
+    return text + (f", {b['threads']} torch thread(s)" if b.get("threads") else "")
 
 
 def _f(x) -> str:

@@ -127,7 +127,7 @@ Regenerate: `{cmd}`
 
 Objects: {', '.join(cfg.objects)}.  Head {cfg.encoder} -> {cfg.hidden} -> {len(cfg.objects)} (seed 003 §3.2), trained on
 {t['known']} template sentences of the objects ({t['templates']} templates) and {t['distractor']} of unregistered
-distractor objects (uniform target); {t['seconds']:.0f} s on the CPU, encoding included.
+distractor objects (uniform target); {t['seconds']:.0f} s wall-clock on the shared 2-core CPU, encoding included.
 
 Held out: {m['eval_templates']} paraphrase templates not used in training, filled with the {len(cfg.objects)} objects
 ({m['n_known']} prompts) and with {m['unknown_objects']} unregistered objects that are not distractors either

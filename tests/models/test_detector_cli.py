@@ -36,8 +36,9 @@ def test_eval_writes_metrics_plots_and_the_command(trained, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert {"mAP50", "mAP50-95", "precision", "recall", "false_absence_rate", "false_presence_rate"} <= set(m)
     assert m["conf_threshold"] == 0.3 and m["counts"]["images"] == 3 and m["data"] == str(data)
-    for png in ("confusion_matrix", "pr_curve", "f1_curve", "predictions"):
+    for png in ("confusion_matrix", "pr_curve", "f1_curve"):
         assert (out / f"{png}.png").read_bytes()[:4] == b"\x89PNG"
+    assert (out / "predictions.jpg").read_bytes()[:2] == b"\xff\xd8"
     md = (out / "metrics.md").read_text()
     assert "Regenerate: `lfd eval detector --model" in md and "| mAP50 |" in md
 

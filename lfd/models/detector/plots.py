@@ -1,4 +1,4 @@
-"""PNG figures of a detection report: confusion matrix, PR curve, F1-confidence curve, prediction grid.
+"""Figures of a detection report: confusion matrix, PR and F1-confidence curves (PNG), prediction grid (JPEG).
 
     from lfd.models.detector.plots import write_plots
     paths = write_plots(report, extras, "eval/results/detector_blocks5")   # the thesis's Figures 5.1-5.3
@@ -115,19 +115,21 @@ def draw_detections(img: np.ndarray, pred, names: list[str], conf: float = 0.0) 
 
 
 def prediction_grid(images: list[Path], preds: list, names: list[str], conf: float, path: Path,
-                    n: int = 16, cols: int = 4, tile: int = 256) -> Path:
-    """The first `n` test images with their detections at conf >= `conf`, tiled into one PNG."""
+                    n: int = 12, cols: int = 4, tile_w: int = 320) -> Path:
+    """The first `n` test images with their detections at conf >= `conf`, tiled (JPEG: photos
+    compress ~10x better than in PNG, and results are committed)."""
     import cv2
 
-    tiles = []
+    tiles, tile_h = [], None
     for im, p in list(zip(images, preds))[:n]:
         drawn = draw_detections(read_image(im), p, names, conf)
-        tiles.append(cv2.resize(drawn, (tile, tile), interpolation=cv2.INTER_AREA))
-    while len(tiles) % cols:
-        tiles.append(np.full((tile, tile, 3), 255, np.uint8))
+        tile_h = tile_h or max(1, round(tile_w * drawn.shape[0] / drawn.shape[1]))
+        tiles.append(cv2.resize(drawn, (tile_w, tile_h), interpolation=cv2.INTER_AREA))
+    while len(tiles) % cols or not tiles:
+        tiles.append(np.full((tile_h or tile_w, tile_w, 3), 255, np.uint8))
     rows = [np.hstack(tiles[i:i + cols]) for i in range(0, len(tiles), cols)]
     path.parent.mkdir(parents=True, exist_ok=True)
-    cv2.imwrite(str(path), np.vstack(rows))
+    cv2.imwrite(str(path), np.vstack(rows), [cv2.IMWRITE_JPEG_QUALITY, 85])
     return path
 
 
@@ -138,5 +140,5 @@ def write_plots(report: DetectionReport, extras: dict, out_dir: str | Path) -> d
         "pr_curve": plot_pr(report, out_dir / "pr_curve.png"),
         "f1_curve": plot_f1(report, out_dir / "f1_curve.png"),
         "predictions": prediction_grid(extras["images"], extras["preds"], extras["names"],
-                                       report.conf_threshold, out_dir / "predictions.png"),
+                                       report.conf_threshold, out_dir / "predictions.jpg"),
     }

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import socket
 
 import numpy as np
 import pytest
@@ -13,22 +12,6 @@ from lfd.models.detector.backends import BACKENDS, load_detector, train_detector
 from lfd.models.detector.config import DetectorConfig
 from lfd.models.detector.evaluate import evaluate_split
 from tests.models.test_detector_data import NAMES, write_yolo_set
-
-
-@pytest.fixture
-def no_network(monkeypatch):
-    """Every connection attempt is recorded and refused; the test asserts none was made."""
-    attempts = []
-
-    def refuse(*args, **kwargs):
-        attempts.append(args[1:] if args else kwargs)
-        raise OSError("network disabled in this test")
-
-    monkeypatch.setattr(socket.socket, "connect", refuse)
-    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
-    monkeypatch.setattr(socket, "create_connection", refuse)
-    monkeypatch.setattr(socket, "getaddrinfo", refuse)
-    return attempts
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import socket
 
 import pytest
 import torch
@@ -13,20 +12,6 @@ from lfd.errors import LfdUserError
 from lfd.models import prompt as P
 
 OBJECTS = ("pen", "spoon", "glue_stick")
-
-
-@pytest.fixture
-def no_network(monkeypatch):
-    attempts = []
-
-    def refuse(*args, **kwargs):
-        attempts.append(args[1:] if args else kwargs)
-        raise OSError("network disabled in this test")
-
-    for target, name in ((socket.socket, "connect"), (socket.socket, "connect_ex"),
-                         (socket, "create_connection"), (socket, "getaddrinfo")):
-        monkeypatch.setattr(target, name, refuse)
-    return attempts
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,11 @@
 """Dataset build speed: a 10 s, 30 fps, 640x480 RGB-D demo through `lfd dataset build`, against
 lerobot writing the same frames (RGB + depth videos, no perception) in the same run.
 
-    MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py [--hands]
+    MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py
+
+Reports the build without and with MediaPipe hands (the build's default), each as wall time and as
+a ratio to the lerobot-only baseline of the same run.  The acceptance bar: at most 10 s (real time)
+on 2 cores.
 """
 
 from __future__ import annotations
@@ -36,9 +40,7 @@ def lerobot_only(demo: Path, out: Path) -> float:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--hands", action="store_true", help="also run MediaPipe hands (the build default)")
-    args = ap.parse_args()
+    argparse.ArgumentParser(description=__doc__).parse_args()
     from lfd.datasets.build import build_dataset
     from lfd.datasets.extract import ExtractOptions
     from lfd.sim.record import record_demo
@@ -47,13 +49,16 @@ def main() -> None:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
         base = lerobot_only(tmp / "demo", tmp / "raw")
-        t0 = time.perf_counter()
-        build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=args.hands), progress=False)
-        ours = time.perf_counter() - t0
-        shutil.rmtree(tmp / "ds")
+        times = {}
+        for hands in (False, True):
+            t0 = time.perf_counter()
+            build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False)
+            times[hands] = time.perf_counter() - t0
+            shutil.rmtree(tmp / "ds")
     print(f"lerobot alone (RGB + depth videos, no perception): {base:.1f} s for 10 s of demo")
-    print(f"lfd dataset build ({'with' if args.hands else 'without'} hands): {ours:.1f} s "
-          f"= {10.0 / ours:.2f}x real time, {ours / base:.2f}x the lerobot-only time")
+    for hands, t in times.items():
+        print(f"lfd dataset build ({'with' if hands else 'without'} hands): {t:.1f} s "
+              f"= {10.0 / t:.2f}x real time, {t / base:.2f}x the lerobot-only time")
 
 
 if __name__ == "__main__":

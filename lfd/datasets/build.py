@@ -3,14 +3,16 @@
     from lfd.datasets.build import build_dataset
     build_dataset(["demos/s0", "demos/s1"], "datasets/pour", repo_id="lfd/pour", workers=2)
 
-Two stages per episode.  Extraction (perception, hands) caches each episode's arrays in
-`<ROOT>.lfd-build/` as it finishes; with `--workers N > 1` it runs for all episodes in N processes
-first, with one worker it runs just before each episode is written and hands over its decoded
-frames, so they are decoded once.  Writing goes through lerobot's own
-`LeRobotDataset` (create, add_frame, save_episode, finalize) in input order into
-`.<ROOT>.partial/`, which is renamed to ROOT only when complete: the result does not depend on the
-number of workers, and `--resume` after an interruption (kill -9 included) reuses the cached
-episodes and writes the same dataset as an uninterrupted build.
+Extraction and writing overlap.  Each episode's extraction parts (`containers`: RGB-D perception
+-> state and action; `hands`: MediaPipe) run in processes, `--workers N` episodes at a time, and
+cache their arrays in `<ROOT>.lfd-build/` as they finish.  Meanwhile this process decodes the
+episode's frames and feeds them to lerobot's own `LeRobotDataset` (create, add_frame,
+save_episode, finalize), whose encoder threads compress the videos; the extracted features are
+filled into lerobot's episode buffer once their parts are done, just before `save_episode`.
+Episodes are written in input order into `.<ROOT>.partial/`, which is renamed to ROOT only when
+complete: the result does not depend on the number of workers, and `--resume` after an
+interruption (kill -9 included) reuses the cached parts and writes the same dataset as an
+uninterrupted build.
 """
 
 from __future__ import annotations
@@ -26,14 +28,13 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.datasets.calibration import write_dataset_calibration
-from lfd.datasets.extract import EpisodeData, ExtractOptions, extract_episode
+from lfd.datasets.extract import PARTS, EpisodeData, ExtractOptions, PartResult, assemble, episode_parts, extract_part
 from lfd.datasets.features import build_features, depth_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
 
 BUILD_FILE = "meta/lfd_build.json"
 QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
-KEEP_FRAMES = 900  # a single-worker build keeps an episode's decoded frames up to this length (~2 GB at 640x480)
 
 
 def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
@@ -72,27 +73,14 @@ def _cache(out: Path, plan: dict, resume: bool) -> Path:
     return cache
 
 
-def _extract_to(args: tuple[str, str, ExtractOptions]) -> str:
-    path, dest, opts = args
-    extract_episode(path, opts).save(Path(dest))
+def _extract_to(args: tuple[Source, str, ExtractOptions, str]) -> str:
+    src, dest, opts, part = args
+    extract_part(src, opts, part).save(Path(dest))
     return dest
 
 
-def _cache_files(sources, cache: Path) -> list[Path]:
-    return [cache / f"episode_{i:06d}.npz" for i in range(len(sources))]
-
-
-def _extract_parallel(sources, files, opts: ExtractOptions, workers: int, progress: bool) -> None:
-    """All missing episodes in `workers` processes (each caches its result as it finishes)."""
-    from tqdm import tqdm
-
-    todo = [(str(s.path), str(f), opts) for s, f in zip(sources, files) if not f.exists()]
-    frames = {str(s.path): s.n_frames for s in sources}
-    bar = tqdm(total=sum(frames[t[0]] for t in todo), unit="frame", desc="extract", disable=not progress)
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        for job, _ in zip(todo, pool.map(_extract_to, todo)):
-            bar.update(frames[job[0]])
-    bar.close()
+def _part_file(cache: Path, episode: int, part: str) -> Path:
+    return cache / f"episode_{episode:06d}.{part}.npz"
 
 
 def episode_hash(ep: EpisodeData) -> str:
@@ -135,17 +123,30 @@ class _Writer:
         self.plan, self.report = plan, []
         self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
 
-    def episode(self, src, ep: EpisodeData, frames=None) -> None:
-        """Write one episode; `frames` are its decoded (rgb, depth) pairs if kept, else re-decoded."""
+    def episode(self, src, result) -> None:
+        """Write one episode: its frames go to lerobot's encoder at once, with zeros for the
+        extracted features, which `result()` (perception, running in other processes meanwhile)
+        then fills into the episode buffer before lerobot saves the episode."""
         task = self.plan["task"] or src.task or "demonstration"
-        for i, (rgb, depth) in enumerate(frames if frames is not None else src.frames()):
-            frame = {C.OBS_IMAGE: rgb, C.OBS_HANDS: ep.hands[i], "task": task}
+        hands0 = np.zeros(len(C.HANDS_NAMES), np.float32)
+        state0, action0 = np.zeros(len(C.STATE_NAMES), np.float32), np.zeros(len(C.ACTION_NAMES), np.float32)
+        n = 0
+        for rgb, depth in src.frames():
+            frame = {C.OBS_IMAGE: rgb, C.OBS_HANDS: hands0, "task": task}
             if src.has_depth:
                 frame[C.OBS_DEPTH] = depth[..., None]
-                frame[C.OBS_STATE], frame[C.ACTION] = ep.state[i], ep.action[i]
+                frame[C.OBS_STATE], frame[C.ACTION] = state0, action0
             _wait_for_encoder(self.ds, QUEUE - 2)
             self.ds.add_frame(frame)
             self.bar.update()
+            n += 1
+        ep: EpisodeData = result()
+        buf = self.ds.writer.episode_buffer  # lists of per-frame values until save_episode stacks them
+        if buf["size"] != n or n != ep.n_frames:
+            raise RuntimeError(f"{src.path}: wrote {n} frames but perception saw {ep.n_frames}")
+        buf[C.OBS_HANDS] = list(ep.hands)
+        if src.has_depth:
+            buf[C.OBS_STATE], buf[C.ACTION] = list(ep.state), list(ep.action)
         self.ds.save_episode()
         self.report.append({"episode_index": len(self.report), "source": str(src.path), "task": task,
                             "hash": episode_hash(ep), **ep.quality})
@@ -156,21 +157,35 @@ class _Writer:
         return self.report
 
 
-def _write_all(sources, files, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
-    """With one worker, extract and write episode by episode, reusing each episode's decoded frames
-    (decoding once instead of twice); with more, extract all in processes, then write in order."""
-    if workers > 1:
-        _extract_parallel(sources, files, opts, workers, progress)
-    writer = _Writer(sources, tmp, plan, progress)
-    for src, f in zip(sources, files):
-        if f.exists():
-            writer.episode(src, EpisodeData.load(f))
-            continue
-        keep = [] if src.n_frames <= KEEP_FRAMES else None
-        ep = extract_episode(src.path, opts, keep=keep)
-        ep.save(f)
-        writer.episode(src, ep, keep)
-    return writer.finish()
+def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
+    """Perception runs in processes (each episode's parts, `containers` and `hands`, in parallel;
+    `workers` episodes at a time) while this process decodes the frames once more and lerobot
+    encodes them; each episode is saved, in input order, as soon as its parts are done."""
+    import multiprocessing as mp
+
+    jobs = [{p: _part_file(cache, i, p) for p in episode_parts(s, opts)} for i, s in enumerate(sources)]
+    todo = [(s, str(f), opts, p) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
+    procs = min(len(todo), workers * len(PARTS))
+    # fork before lerobot's encoder threads exist (the writer is made below)
+    pool = ProcessPoolExecutor(max_workers=procs, mp_context=mp.get_context("fork")) if todo else None
+    futures = {job[1]: pool.submit(_extract_to, job) for job in todo}
+
+    def result(src, parts):
+        def wait() -> EpisodeData:
+            for f in parts.values():
+                if str(f) in futures:
+                    futures[str(f)].result()  # a worker's error surfaces here
+            return assemble(src, opts, {p: PartResult.load(f) for p, f in parts.items()})
+        return wait
+
+    try:
+        writer = _Writer(sources, tmp, plan, progress)
+        for src, parts in zip(sources, jobs):
+            writer.episode(src, result(src, parts))
+        return writer.finish()
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
 
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
@@ -188,10 +203,9 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     if _check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
     cache = _cache(out, plan, resume)
-    files = _cache_files(sources, cache)
     tmp = out.parent / f".{out.name}.partial"
     shutil.rmtree(tmp, ignore_errors=True)
-    report = _write_all(sources, files, tmp, plan, opts, workers, progress)
+    report = _write_all(sources, cache, tmp, plan, opts, workers, progress)
     write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
     summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
                "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report}

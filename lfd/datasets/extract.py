@@ -1,7 +1,9 @@
 """Per-episode extraction: one demo (or video) -> arrays for the LeRobot features + a quality report.
 
-Runs in worker processes; the result is cached as an .npz so an interrupted build resumes
-without redoing finished episodes.
+Extraction has independent parts, each a pass over the episode's frames: `containers` (RGB-D
+perception -> state and action, demo folders only) and `hands` (MediaPipe -> hand features).  The
+builder runs each part in its own process while its main process encodes the frames, and caches
+each part's result as an .npz so an interrupted build resumes without redoing finished parts.
 
     from lfd.datasets.extract import ExtractOptions, extract_episode
     ep = extract_episode("demos/seed3", ExtractOptions())
@@ -19,7 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from lfd import constants as C
-from lfd.datasets.sources import Source, open_source
+from lfd.datasets.sources import Source, iter_video, open_source
+
+PARTS = ("containers", "hands")
 
 
 @dataclass(frozen=True)
@@ -30,6 +34,31 @@ class ExtractOptions:
     min_valid_share: float = 0.8   # quality gate: share of frames with a valid source cylinder
 
 
+def _save_npz(path: Path, quality: dict, **arrays: np.ndarray) -> None:
+    """Atomic: write beside, then rename, so a killed worker never leaves a torn cache file."""
+    buf = io.BytesIO()
+    np.savez(buf, quality=np.array(json.dumps(quality, sort_keys=True)), **arrays)
+    tmp = path.with_suffix(f".tmp{os.getpid()}")
+    tmp.write_bytes(buf.getvalue())
+    os.replace(tmp, path)
+
+
+@dataclass
+class PartResult:
+    """One part's arrays (`hands`, or `state` and `action`) and its quality entries."""
+
+    arrays: dict[str, np.ndarray]
+    quality: dict
+
+    def save(self, path: Path) -> None:
+        _save_npz(path, self.quality, **self.arrays)
+
+    @classmethod
+    def load(cls, path: Path) -> "PartResult":
+        with np.load(path) as z:
+            return cls({k: z[k] for k in z.files if k != "quality"}, json.loads(str(z["quality"])))
+
+
 @dataclass
 class EpisodeData:
     n_frames: int
@@ -37,24 +66,6 @@ class EpisodeData:
     state: np.ndarray | None = None        # (T, 18) float32
     action: np.ndarray | None = None       # (T, 6) float32
     quality: dict = field(default_factory=dict)
-
-    def save(self, path: Path) -> None:
-        """Atomic: write beside, then rename, so a killed worker never leaves a torn cache file."""
-        buf = io.BytesIO()
-        arrays = {"hands": self.hands}
-        if self.state is not None:
-            arrays |= {"state": self.state, "action": self.action}
-        np.savez(buf, quality=np.array(json.dumps(self.quality, sort_keys=True)), **arrays)
-        tmp = path.with_suffix(f".tmp{os.getpid()}")
-        tmp.write_bytes(buf.getvalue())
-        os.replace(tmp, path)
-
-    @classmethod
-    def load(cls, path: Path) -> "EpisodeData":
-        with np.load(path) as z:
-            state = z["state"] if "state" in z else None
-            action = z["action"] if "action" in z else None
-            return cls(len(z["hands"]), z["hands"], state, action, json.loads(str(z["quality"])))
 
 
 def _hands_row(fh) -> np.ndarray:
@@ -71,49 +82,59 @@ def _hands_row(fh) -> np.ndarray:
     return np.concatenate(rows).astype(np.float32)
 
 
-class _Hands:
-    def __init__(self, src: Source, opts: ExtractOptions) -> None:
-        from lfd.perception.hands import HandsConfig, VideoHandTracker
-
-        self._t = VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=C.NUM_HANDS), src.fps)
-        self._t.__enter__()
-        self.rows: list[np.ndarray] = []
-
-    def step(self, i: int, rgb: np.ndarray) -> None:
-        self.rows.append(_hands_row(self._t.step(np.ascontiguousarray(rgb[:, :, ::-1]), i)))
-
-    def close(self) -> np.ndarray:
-        self._t.__exit__(None, None, None)
-        return np.stack(self.rows)
+def episode_parts(src: Source, opts: ExtractOptions) -> list[str]:
+    """The parts this episode needs, in PARTS order."""
+    return [p for p in PARTS if (p == "containers" and src.has_depth) or (p == "hands" and opts.hands)]
 
 
-def extract_episode(path: str | Path, opts: ExtractOptions, keep: list | None = None) -> EpisodeData:
-    """Extract one episode; with `keep` (a list), its decoded (rgb, depth) frames are appended to it."""
-    src = open_source(path)
-    hands = _Hands(src, opts) if opts.hands else None
-    cont = None
-    if src.has_depth:
-        from lfd.datasets.containers import ContainerExtractor
+def _extract_hands(src: Source, opts: ExtractOptions) -> PartResult:
+    from lfd.perception.hands import HandsConfig, VideoHandTracker
 
-        cont = ContainerExtractor(src, opts)
-    try:
-        for i, (rgb, depth) in enumerate(src.frames()):
-            if keep is not None:
-                keep.append((rgb, depth))
-            if hands:
-                hands.step(i, rgb)
-            if cont:
-                cont.step(i, rgb, depth)
-    finally:
-        hand_rows = hands.close() if hands else np.zeros((src.n_frames, len(C.HANDS_NAMES)), np.float32)
-    present = hand_rows[:, [h * len(C.HAND_FIELDS) for h in range(C.NUM_HANDS)]] > 0
-    quality = {"frames": src.n_frames, "kind": src.kind, "hands_run": bool(hands),
-               "hands_found_share": float(present.any(axis=1).mean()) if hands else None,
-               "options": asdict(opts)}
-    if cont is None:
-        quality["flagged"] = bool(hands) and quality["hands_found_share"] < opts.min_valid_share
-        return EpisodeData(src.n_frames, hand_rows, quality=quality)
-    state, action, cq = cont.finish()
-    quality |= cq
-    quality["flagged"] = cq["source_valid_share"] < opts.min_valid_share
-    return EpisodeData(src.n_frames, hand_rows, state, action, quality)
+    rows = []
+    with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=C.NUM_HANDS), src.fps) as tracker:
+        for i, rgb in enumerate(iter_video(src.video)):  # RGB only: no depth decoding
+            rows.append(_hands_row(tracker.step(np.ascontiguousarray(rgb[:, :, ::-1]), i)))
+    hands = np.stack(rows)
+    present = hands[:, [h * len(C.HAND_FIELDS) for h in range(C.NUM_HANDS)]] > 0
+    return PartResult({"hands": hands}, {"hands_found_share": float(present.any(axis=1).mean())})
+
+
+def _extract_containers(src: Source, opts: ExtractOptions) -> PartResult:
+    from lfd.datasets.containers import ContainerExtractor
+
+    cont = ContainerExtractor(src, opts)
+    for i, (rgb, depth) in enumerate(src.frames()):
+        cont.step(i, rgb, depth)
+    state, action, quality = cont.finish()
+    return PartResult({"state": state, "action": action}, quality)
+
+
+def extract_part(src: Source, opts: ExtractOptions, part: str) -> PartResult:
+    if part == "hands":
+        return _extract_hands(src, opts)
+    if part == "containers":
+        return _extract_containers(src, opts)
+    raise ValueError(f"unknown extraction part {part!r}; one of {PARTS}")
+
+
+def assemble(src: Source, opts: ExtractOptions, parts: dict[str, PartResult]) -> EpisodeData:
+    """The episode from its parts' results (cheap: no frame is touched)."""
+    quality = {"frames": src.n_frames, "kind": src.kind, "hands_run": "hands" in parts,
+               "hands_found_share": None, "options": asdict(opts)}
+    hands = np.zeros((src.n_frames, len(C.HANDS_NAMES)), np.float32)
+    if "hands" in parts:
+        hands = parts["hands"].arrays["hands"]
+        quality |= parts["hands"].quality
+    if "containers" not in parts:
+        quality["flagged"] = "hands" in parts and quality["hands_found_share"] < opts.min_valid_share
+        return EpisodeData(src.n_frames, hands, quality=quality)
+    cont = parts["containers"]
+    quality |= cont.quality
+    quality["flagged"] = cont.quality["source_valid_share"] < opts.min_valid_share
+    return EpisodeData(src.n_frames, hands, cont.arrays["state"], cont.arrays["action"], quality)
+
+
+def extract_episode(path: str | Path | Source, opts: ExtractOptions) -> EpisodeData:
+    """Extract one episode in this process (the builder runs the parts in parallel instead)."""
+    src = path if isinstance(path, Source) else open_source(path)
+    return assemble(src, opts, {p: extract_part(src, opts, p) for p in episode_parts(src, opts)})

@@ -101,12 +101,12 @@ def test_resume_after_kill_9_equals_uninterrupted(built, small_demos, tmp_path):
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     cache = tmp_path / "ds.lfd-build"
     deadline = time.time() + 300
-    while not (cache / "episode_000001.npz").exists() and proc.poll() is None and time.time() < deadline:
+    while not list(cache.glob("episode_000001.*.npz")) and proc.poll() is None and time.time() < deadline:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not out.exists(), "killed mid-build yet the dataset root exists"
-    done = sorted(p.name for p in cache.glob("episode_*.npz"))
+    done = sorted(p.name for p in cache.glob("episode_*.containers.npz"))
     assert 1 <= len(done) < 3, done
     assert subprocess.run([*cmd, "--resume"], capture_output=True).returncode == 0
     assert _parquet_hash(out) == _parquet_hash(built[0])

@@ -5,7 +5,9 @@
 
 Records a scripted pouring demo, builds a LeRobot dataset from it (container cylinders, hand
 keypoints, state and action), writes the episode as a rerun recording, then pours once with the
-simulated Panda from that dataset (alignment from a live RGB-D frame, replay of the demo's actions).
+simulated Panda from that dataset (alignment from a live RGB-D frame, replay of the demo's actions),
+and finally picks the pen into the bin once from a text prompt with the models embedded in lfd
+(prompt classifier -> detector -> CVR-ZS grasp -> calibrated camera -> Panda).
 """
 
 from __future__ import annotations
@@ -47,26 +49,32 @@ def run(args) -> int:
     out: Path = args.out
     _prepare(out)
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"
-    print(f"[1/4] recording a scripted pour (seed {args.seed}) ...")
+    print(f"[1/5] recording a scripted pour (seed {args.seed}) ...")
     summary = record_demo(demo, seed=args.seed, duration=args.duration, material=args.material, progress=True)
     print(f"      {summary['frames']} frames, '{summary['task']}', material in target at the end: "
           f"{summary['final_counts']['target']}/{summary['n_material']}")
-    print("[2/4] building a LeRobot dataset from it ...")
+    print("[2/5] building a LeRobot dataset from it ...")
     built = build_dataset([demo], ds, repo_id="lfd/demo")
     q = built["report"][0]
     print(f"      {built['frames']} frames; source cylinder valid in {q['source_valid_share']:.0%} of frames, "
           f"target in {q['target_valid_share']:.0%}")
-    print("[3/4] writing the episode as a rerun recording ...")
+    print("[3/5] writing the episode as a rerun recording ...")
     log_episode(ds, 0, save=rrd)
-    print("[4/4] pouring it with the simulated Panda (one seeded trial, perception on a live frame) ...")
+    print("[4/5] pouring it with the simulated Panda (one seeded trial, perception on a live frame) ...")
     from lfd.eval.pour import evaluate_pour
 
     t = evaluate_pour(ds, trials=1, seed=args.seed, rerun_dir=out / "pour")["trials"][0]
     print(f"      {'success' if t['success'] else 'failure'}: poured {t['poured_fraction']:.0%}, "
           f"spilled {t['spillage']:.0%}, DTW {1000 * (t['dtw_m'] or 0):.0f} mm ({t['reason']})")
+    print("[5/5] picking the pen into the bin from a text prompt (embedded models, one seeded trial) ...")
+    from lfd.eval.pick import demo_pick
+
+    row = demo_pick(out / "pick", seed=args.seed)
+    print(f"      '{row['prompt']}' -> {row['seen']}: {'success' if row['success'] else 'failure'} ({row['reason']})")
     print(f"\noutputs in {out.resolve()}:")
     print(f"  {demo}/      demo folder (format: datasets/README.md)")
     print(f"  {ds}/   LeRobot v3 dataset: lfd dataset info {ds}")
     print(f"  {rrd}  view it with: rerun {rrd}")
     print(f"  {out / 'pour'}/      the robot's pour as a rerun recording")
+    print(f"  {out / 'pick'}/      the pick: pick.md and its rerun recording")
     return 0

@@ -2,7 +2,7 @@
 
     lfd eval pick --objects pen spoon --trials 20 --seed 0 --prompt-model outputs/pick/prompt \\
         --detector outputs/detector/oneshot9 --cvrzs outputs/pick/cvrzs --rerun-dir outputs/pick/rrd
-    lfd eval pick --default-models --objects pen --trials 1     # the small cached models (trained on first use)
+    lfd eval pick --default-models --trials 1     # the models embedded in lfd (the pen's grasp regressor)
 
 Per object: the success rate and, per failure, its reason (prompt rejected, not detected, wrong
 object, refused, unreachable, grasp missed, slipped), with seed 003 Table 3 beside it; written to
@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("pick", help="pick-and-place on the simulated Panda: prompt -> detector -> CVR-ZS -> bin",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--objects", nargs="+", default=list(ONESHOT9), choices=list(ONESHOT9), metavar="NAME",
-                   help="objects to ask for (default: all nine)")
+    p.add_argument("--objects", nargs="+", default=None, choices=list(ONESHOT9), metavar="NAME",
+                   help="objects to ask for (default: all nine; with --default-models: the embedded ones)")
     p.add_argument("--trials", type=int, default=20, help="trials per object (seed 003: 20)")
     p.add_argument("--seed", type=int, default=0, help="scene seed; trial seeds derive from it")
     p.add_argument("--n-objects", type=int, default=4, help="objects on the mat per trial (target included)")
@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--detector", type=Path, help="folder from `lfd train detector`")
     p.add_argument("--cvrzs", type=Path, help="root of per-object folders from `lfd train cvrzs`")
     p.add_argument("--default-models", action="store_true",
-                   help="use the small default models (trained into the cache on first use)")
+                   help="use the models embedded in lfd (lfd/assets/pick; grasp regressor for the pen)")
     p.add_argument("--rerun-dir", type=Path, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
     p.add_argument("--out", type=Path, default=Path("eval/results/pick"), help="results stem: OUT.md, OUT.json")
     p.add_argument("--no-progress", action="store_true")
@@ -42,17 +42,20 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lfd.errors import LfdUserError
-    from lfd.eval.pick import default_models, evaluate_pick, write_results
+    from lfd.eval.pick import EMBEDDED_OBJECTS, default_models, evaluate_pick, write_results
+    from lfd.sim.objects import ONESHOT9
 
     if args.trials < 1 or not 1 <= args.n_objects <= 9:
         raise LfdUserError(f"--trials {args.trials} must be >= 1 and --n-objects {args.n_objects} in 1..9")
     if args.default_models:
-        m = default_models(objects=args.objects, progress=not args.no_progress)
+        args.objects = args.objects or list(EMBEDDED_OBJECTS)
+        m = default_models(objects=args.objects)
         dirs = (m["prompt"], m["detector"], m["cvrzs"])
     elif None in (args.prompt_model, args.detector, args.cvrzs):
         raise LfdUserError("pass --prompt-model, --detector and --cvrzs (model folders), or --default-models")
     else:
         dirs = (args.prompt_model, args.detector, args.cvrzs)
+    args.objects = args.objects or list(ONESHOT9)
     command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     result = evaluate_pick(args.objects, args.trials, args.seed, prompt_dir=dirs[0], detector_dir=dirs[1],
                            cvrzs_root=dirs[2], rerun_dir=args.rerun_dir, n_objects=args.n_objects,

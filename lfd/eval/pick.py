@@ -435,8 +435,8 @@ def write_results(result: dict, out_stem: str | Path, command: str) -> tuple[Pat
 
 
 def demo_pick(out: str | Path, seed: int = 0, target: str = "pen") -> dict:
-    """`lfd demo`'s pick step: one trial with the small default models (trained on first use),
-    its .rrd and pick.md/json in `out`; returns the trial's row."""
+    """`lfd demo`'s pick step: one trial with the embedded default models, its .rrd and
+    pick.md/json in `out`; returns the trial's row."""
     out = Path(out)
     m = default_models(objects=(target,))
     result = evaluate_pick([target], trials=1, seed=seed, prompt_dir=m["prompt"], detector_dir=m["detector"],
@@ -445,74 +445,24 @@ def demo_pick(out: str | Path, seed: int = 0, target: str = "pen") -> dict:
     return result["rows"][0]
 
 
-# ---- the small default models (lfd demo, CI) -------------------------------------------------------
+# ---- the embedded default models (lfd demo, --default-models, CI) ----------------------------------
 
-DEFAULT_OBJECTS = ("pen",)
-DEFAULT_SET = {"n_train": 300, "n_test": 30}     # lfd augment images of the nine objects (1-5 per image)
-DEFAULT_DETECTOR = {"backend": "tiny", "model": "tiny-s", "imgsz": 416, "epochs": 30, "batch": 16,
-                    "cpu_budget_min": 8.0, "threads": 2, "seed": 0}   # CPU, not wall: a busy machine starves it
-DEFAULT_PROMPT = {"templates_per_object": 40, "templates_per_distractor": 3, "epochs": 40, "seed": 0}
-DEFAULT_CVRZS = {"epochs": 8, "patience": 3, "max_crops": 300}
+DEFAULT_MODELS = Path(__file__).resolve().parents[1] / "assets" / "pick"
+EMBEDDED_OBJECTS = ("pen",)   # scripts/embed_pick_models.py --objects
 
 
-def default_models_dir() -> Path:
-    import os
+def default_models(objects=EMBEDDED_OBJECTS) -> dict:
+    """Folders {prompt, detector, cvrzs} of the models embedded in the package (lfd/assets/pick):
+    the recipe's prompt classifier and 20-CPU-minute detector (eval/pick_recipe.md) and the CVR-ZS
+    ensembles of the objects listed in SOURCE.json, stored as float16 by scripts/embed_pick_models.py."""
+    from lfd.errors import LfdUserError
 
-    return Path(os.environ.get("LFD_CACHE", Path.home() / ".cache" / "lfd")) / "pick_default"
-
-
-def default_models(root: str | Path | None = None, objects=DEFAULT_OBJECTS, progress: bool = True) -> dict:
-    """Model folders {prompt, detector, cvrzs} of the small default pick chain, trained into `root`
-    (default $LFD_CACHE/pick_default, else ~/.cache/lfd/pick_default) on first use: a 300-image
-    `lfd augment` set of the nine objects, a tiny detector for 8 CPU-minutes, the prompt head on 40
-    templates per object, and CVR-ZS (k = 5, resnet_tiny) for `objects`.  About 12 CPU-minutes."""
-    root = Path(root) if root is not None else default_models_dir()
-    paths = {"prompt": root / "prompt", "detector": root / "detector", "cvrzs": root / "cvrzs"}
-    todo = [n for n in objects if not (paths["cvrzs"] / n / "metrics.json").is_file()]
-    if (paths["prompt"] / "config.json").is_file() and (paths["detector"] / "config.json").is_file() and not todo:
-        return paths
-    print(f"lfd: training the small default pick models into {root} (first run only, a few CPU-minutes)", flush=True)
-    data = _default_set(root / "set")
-    if not (paths["detector"] / "config.json").is_file():
-        from lfd.models.detector.backends import train_detector
-        from lfd.models.detector.config import DetectorConfig
-
-        train_detector(DetectorConfig(data=str(data / "data.yaml"), **DEFAULT_DETECTOR), paths["detector"], progress)
-    if not (paths["prompt"] / "config.json").is_file():
-        from lfd.models.prompt import PromptConfig, train_prompt_classifier
-        from lfd.sim.objects import ONESHOT9
-
-        clf, stats = train_prompt_classifier(PromptConfig(objects=ONESHOT9, **DEFAULT_PROMPT), progress=progress)
-        clf.save(paths["prompt"], stats)
-    for name in todo:
-        from lfd.models.grasp_train import CvrzsJob, train_object, with_overrides
-
-        c = DEFAULT_CVRZS
-        job = with_overrides(CvrzsJob(), train={"epochs": c["epochs"], "patience": c["patience"]},
-                             data={"max_crops": c["max_crops"]})
-        train_object(data, name, job, paths["cvrzs"] / name)
+    paths = {"prompt": DEFAULT_MODELS / "prompt", "detector": DEFAULT_MODELS / "detector",
+             "cvrzs": DEFAULT_MODELS / "cvrzs"}
+    have = sorted(p.name for p in paths["cvrzs"].iterdir()) if paths["cvrzs"].is_dir() else []
+    missing = [o for o in objects if o not in have]
+    if missing or not (paths["detector"] / "config.json").is_file():
+        raise LfdUserError(f"{DEFAULT_MODELS}: no embedded model for {', '.join(missing) or 'the detector'} "
+                           f"(embedded: {', '.join(have) or 'none'}); pass --prompt-model, --detector and --cvrzs "
+                           "folders trained as in eval/pick_recipe.md")
     return paths
-
-
-def _default_set(out: Path) -> Path:
-    """A small `lfd augment` set of the nine objects from the sim's one-shot renders."""
-    if (out / "manifest.json").is_file():
-        return out
-    import shutil
-    import tempfile
-
-    from lfd.augment.config import AugmentConfig
-    from lfd.augment.generate import generate
-    from lfd.augment.registration import write_registration
-    from lfd.sim.objects import ONESHOT9
-    from lfd.sim.workspace import render_oneshot
-
-    shots = render_oneshot(ONESHOT9)
-    objects = {n: {"rgb": o.rgb, "tips": o.tips_px, "truth_mask": o.mask} for n, o in shots.objects.items()}
-    with tempfile.TemporaryDirectory() as tmp:
-        reg = write_registration(Path(tmp) / "inputs", shots.background, objects, shots.workspace_px,
-                                 "# lfd default pick models: the sim's oneshot9 renders\n")
-        if out.exists():
-            shutil.rmtree(out)
-        generate(reg, out, AugmentConfig(**DEFAULT_SET), seed=0, workers=1)
-    return out

@@ -177,12 +177,17 @@ class GraspCVRZS(nn.Module):
         m = self.model_cfg
         self.ensemble = CVRZS(lambda i: GraspRegressor(m.backbone, self.codec.dim, m.pretrained_weights), train)
 
-    def predict(self, crops: torch.Tensor, combiner: str = "cvrzs") -> GraspPrediction:
-        """(B, 3, H, W) crops (any H, W; outputs are in their pixels) -> grasps with their spread."""
+    def predict(self, crops: torch.Tensor, combiner: str = "cvrzs", angle_period: float = math.pi) -> GraspPrediction:
+        """(B, 3, H, W) crops (any H, W; outputs are in their pixels) -> grasps with their spread.
+
+        `angle_period` (radians): the turn that leaves the grasp unchanged, pi for a parallel gripper
+        (the default); pi / 3 for a hexagonal nut, whose members may agree only modulo 60 degrees.
+        The output angle (their circular mean) and its spread are then taken modulo it."""
         codec = TargetCodec(crops.shape[-1], crops.shape[-2], self.codec.angle)
         preds = self.ensemble.forward_all(preprocess(crops, self.model_cfg.input_size))   # (k, B, D)
         comb = self.ensemble.combine(preds, combiner)
-        return GraspPrediction(codec.decode(comb.value).float(), comb, *_decoded_spread(codec, preds, comb))
+        grasp, spread_px, spread_deg = _decoded_spread(codec, preds, comb, angle_period)
+        return GraspPrediction(grasp, comb, spread_px, spread_deg)
 
     def config_dict(self) -> dict:
         return {"kind": MODEL_KIND, "model": asdict(self.model_cfg), "train": asdict(self.ensemble.cfg),
@@ -223,13 +228,23 @@ def read_config(folder: Path) -> dict:
     return json.loads(path.read_text())
 
 
-def _decoded_spread(codec: TargetCodec, preds: torch.Tensor, comb: Combined) -> tuple[torch.Tensor, torch.Tensor]:
-    """Spread of the selected members in crop pixels (X, Y, M) and degrees (A)."""
+def _decoded_spread(codec: TargetCodec, preds: torch.Tensor, comb: Combined,
+                    angle_period: float = math.pi) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """The decoded output (B, 4) and the spread of the selected members about it in crop pixels
+    (X, Y, M) and degrees (A).  For an `angle_period` below pi the output angle is the selected
+    members' circular mean modulo that period (the combiner averages modulo pi) and the spread is
+    measured modulo it."""
+    if not 0 < angle_period <= math.pi:
+        raise ValueError(f"angle_period {angle_period} must be in (0, pi]")
     g = codec.decode(preds)                                   # (k, B, 4)
     centre = codec.decode(comb.value)                         # (B, 4)
     w = comb.selected.T.unsqueeze(-1).double()                # (k, B, 1)
     n = w.sum(0)                                              # (B, 1)
+    if angle_period < math.pi:
+        m = 2 * math.pi / angle_period
+        mean = torch.atan2((w[..., 0] * torch.sin(m * g[..., 3])).sum(0), (w[..., 0] * torch.cos(m * g[..., 3])).sum(0)) / m
+        centre = torch.cat([centre[:, :3], wrap_half(mean)[:, None]], dim=1)
     xym = ((w * (g[..., :3] - centre[:, :3]) ** 2).sum(0) / n).sqrt()                 # (B, 3)
-    da = wrap_half(g[..., 3] - centre[:, 3])                                          # (k, B)
+    da = torch.remainder(g[..., 3] - centre[:, 3] + angle_period / 2, angle_period) - angle_period / 2   # (k, B)
     deg = ((w[..., 0] * da ** 2).sum(0) / n[:, 0]).sqrt() * 180 / math.pi            # (B,)
-    return xym.float(), deg.float()
+    return centre.float(), xym.float(), deg.float()

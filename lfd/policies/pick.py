@@ -14,7 +14,8 @@ continuous with the origin at the top-left corner (lfd.augment's convention; Ope
 centres at integers, hence the -0.5 before undistorting).  A is atan2(dy, dx) in the image, y down.
 World: metres, z up; the table plane is the robot base's z (the Panda stands on the table).
 A grasp is refused when the selected CVR-ZS members disagree by more than `max_spread_px` (X, Y
-or M, crop px) or `max_spread_deg` (A): the ensemble spread of lfd.models.grasp_regressor.
+or M, crop px) or `max_spread_deg` (A, modulo the object's grasp period): the ensemble spread of
+lfd.models.grasp_regressor.
 """
 
 from __future__ import annotations
@@ -32,7 +33,11 @@ CROP_SIZE = 128      # lfd augment's crop_size
 @dataclass(frozen=True)
 class PickConfig:
     max_spread_px: float = 8.0       # refusal: selected members' std of X, Y or M, crop px
-    max_spread_deg: float = 20.0     # refusal: RMS angle of the selected members, degrees
+    max_spread_deg: float = 20.0     # refusal: RMS angle of the selected members, degrees, modulo the
+    # object's grasp period below
+    grasp_period_deg: tuple[tuple[str, float], ...] = (("nut", 60.0),)   # objects whose grasp repeats more
+    # often than a parallel gripper's 180 deg: a hexagonal nut is grasped alike every 60 deg, so its
+    # members' angles are compared modulo 60 deg
     grasp_height: float = 0.0095     # TCP above the table when closing: finger meshes 0.3 mm above it
     approach_height: float = 0.06    # pre-grasp TCP above the table: low, as a top-down hand 28 cm
     lift_height: float = 0.08        # from the Panda's base reaches no higher than ~8 cm
@@ -217,7 +222,8 @@ class PickPolicy:
         seen.window = crop_window(seen.box)
         crop = torch.from_numpy(square_crop(rgb, seen.window)).permute(2, 0, 1)[None]   # (1, 3, S, S)
         with torch.no_grad():
-            pred = self.models.grasps.get(seen.object).predict(crop)
+            period = dict(self.cfg.grasp_period_deg).get(seen.object, 180.0)
+            pred = self.models.grasps.get(seen.object).predict(crop, angle_period=math.radians(period))
         seen.grasp_px = crop_to_image(pred.grasp[0].double().numpy(), seen.window)
         seen.spread_px, seen.spread_deg = float(pred.spread_px[0].max()), float(pred.spread_deg[0])
         confident = seen.spread_px <= self.cfg.max_spread_px and seen.spread_deg <= self.cfg.max_spread_deg

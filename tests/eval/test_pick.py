@@ -81,21 +81,12 @@ def test_failure_reasons_in_order():
     assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "lifted": True}) == "slipped"
 
 
-def _default_models_cached() -> bool:
-    root = E.default_models_dir()
-    return all((root / p / "config.json").is_file() for p in ("prompt", "detector")) and \
-        all((root / "cvrzs" / n / "metrics.json").is_file() for n in E.DEFAULT_OBJECTS)
-
-
 @pytest.mark.slow
-@pytest.mark.skipif(not _default_models_cached(),
-                    reason="default pick models not cached; training them takes ~12 CPU-min "
-                           "(python -c 'from lfd.eval.pick import default_models; default_models()')")
 def test_one_full_trial_with_the_default_models(tmp_path):
     """prompt -> detector -> CVR-ZS -> calibrated camera -> Panda -> bin, logged to a valid .rrd."""
     from tests.conftest import venv_tool
 
-    models = E.default_models(progress=False)
+    models = E.default_models()
     result = E.evaluate_pick(["pen"], trials=1, seed=0, prompt_dir=models["prompt"],
                              detector_dir=models["detector"], cvrzs_root=models["cvrzs"], rerun_dir=tmp_path)
     row = result["rows"][0]
@@ -106,5 +97,21 @@ def test_one_full_trial_with_the_default_models(tmp_path):
     rrd = list(tmp_path.glob("pick_pen_*.rrd"))
     assert len(rrd) == 1
     subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd[0])], check=True, capture_output=True)
-    md, js = E.write_results(result, tmp_path / "pick", "lfd eval pick --default-models --objects pen --trials 1")
+    md, js = E.write_results(result, tmp_path / "pick", "lfd eval pick --default-models --trials 1")
     assert "| pen |" in md.read_text() and js.is_file()
+
+
+def test_embedded_models_load_and_name_what_they_lack(capsys):
+    """The package carries the default chain; asking for an object it has no grasp model for is a
+    user error (exit 2, one line), not a traceback."""
+    import json
+
+    from lfd.cli.main import main
+    from lfd.models.grasp_regressor import GraspCVRZS
+
+    m = E.default_models()
+    assert json.loads((m["detector"] / "config.json").read_text())["backend"] == "tiny"
+    assert len(GraspCVRZS.load(m["cvrzs"] / "pen").ensemble.members) == 5
+    assert main(["eval", "pick", "--default-models", "--objects", "nut", "--trials", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no embedded model for nut" in err and "embedded: pen" in err and len(err.splitlines()) == 1

@@ -288,6 +288,27 @@ def test_prediction_carries_the_spread_of_the_selected_models(trained_pen, grasp
     assert not out.confident(-1.0, 90.0).any()
 
 
+def test_angle_spread_is_measured_modulo_the_grasp_period():
+    """Members at 0 and 60 degrees disagree by 30 degrees about their mean for a parallel gripper
+    (period 180) but agree for a hexagonal nut (period 60), whose output angle is then 0 mod 60."""
+    import math
+
+    from lfd.models.cvrzs import Combined
+    from lfd.models.grasp_regressor import _decoded_spread
+
+    codec = TargetCodec(64, 64)
+    g = torch.tensor([[32.0, 32.0, 20.0, 0.0], [32.0, 32.0, 20.0, math.pi / 3]], dtype=torch.float64)
+    preds = codec.encode(g).reshape(2, 1, -1)                                 # (k=2, B=1, D)
+    centre = preds.mean(0)                                                    # what mean-of-k gives
+    comb = Combined(centre, torch.zeros_like(centre), torch.ones(1, 2, dtype=torch.bool))
+    out180, _, deg180 = _decoded_spread(codec, preds, comb)
+    out60, _, deg60 = _decoded_spread(codec, preds, comb, angle_period=math.pi / 3)
+    assert abs(math.degrees(float(out180[0, 3])) - 30.0) < 1e-3 and abs(float(deg180[0]) - 30.0) < 1e-3
+    assert abs(math.remainder(math.degrees(float(out60[0, 3])), 60.0)) < 1e-3 and float(deg60[0]) < 1e-3
+    with pytest.raises(ValueError):
+        _decoded_spread(codec, preds, comb, angle_period=4.0)
+
+
 # ---- the CLI -----------------------------------------------------------------------------------
 
 def test_cli_trains_and_writes_tables(grasp_set, tmp_path, capsys):

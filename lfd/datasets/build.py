@@ -79,6 +79,16 @@ def _extract_to(args: tuple[Source, str, ExtractOptions, str]) -> str:
     return dest
 
 
+def _mp_context():
+    """fork where there is one (Linux): children start at once with the modules already imported,
+    and before lerobot's encoder threads exist (the writer is made after the pool); the threads
+    alive then are the BLAS and OpenMP pools of numpy and torch, which handle a fork.  Elsewhere
+    spawn (callers then need the `if __name__ == "__main__":` guard)."""
+    import multiprocessing as mp
+
+    return mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+
+
 def _part_file(cache: Path, episode: int, part: str) -> Path:
     return cache / f"episode_{episode:06d}.{part}.npz"
 
@@ -161,13 +171,10 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     """Perception runs in processes (each episode's parts, `containers` and `hands`, in parallel;
     `workers` episodes at a time) while this process decodes the frames once more and lerobot
     encodes them; each episode is saved, in input order, as soon as its parts are done."""
-    import multiprocessing as mp
-
     jobs = [{p: _part_file(cache, i, p) for p in episode_parts(s, opts)} for i, s in enumerate(sources)]
     todo = [(s, str(f), opts, p) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
     procs = min(len(todo), workers * len(PARTS))
-    # fork before lerobot's encoder threads exist (the writer is made below)
-    pool = ProcessPoolExecutor(max_workers=procs, mp_context=mp.get_context("fork")) if todo else None
+    pool = ProcessPoolExecutor(max_workers=procs, mp_context=_mp_context()) if todo else None
     futures = {job[1]: pool.submit(_extract_to, job) for job in todo}
 
     def result(src, parts):

@@ -90,8 +90,8 @@ def test_one_full_trial_with_the_default_models(tmp_path):
     result = E.evaluate_pick(["pen"], trials=1, seed=0, prompt_dir=models["prompt"],
                              detector_dir=models["detector"], cvrzs_root=models["cvrzs"], rerun_dir=tmp_path)
     row = result["rows"][0]
-    assert row["reason"] in ("ok",) + E.REASONS
     assert row["seen"] == "pen"                               # the prompt classifier named the object
+    assert row["success"] and row["reason"] == "ok", row      # seed 0: the embedded models pick it
     err = result["calibration"]["errors"]
     assert err["focal_rel_error"] < 0.01 and err["position_error_m"] < 0.005   # the calibration bar
     rrd = list(tmp_path.glob("pick_pen_*.rrd"))

@@ -26,9 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, default=Path("lfd-demo"),
                    help="output folder (replaced if an earlier `lfd demo` made it)")
-    p.add_argument("--seed", type=int, default=4, help="demo seed (4: the small cup poured into the large one)")
+    p.add_argument("--seed", type=int, default=4, help="demo seed (placements, motion, material count)")
+    p.add_argument("--source", default="cup_small", help="container poured from (see `lfd sim scenes`)")
+    p.add_argument("--target", default="cup_large", help="container poured into")
     p.add_argument("--material", default="beads", help="pouring material of the demo (see `lfd sim scenes`)")
-    p.add_argument("--duration", type=float, default=None, help="demo length in seconds (default: from the seed)")
+    p.add_argument("--duration", type=float, default=8.0, help="demo length in seconds")
     p.set_defaults(func=run)
 
 
@@ -50,7 +52,8 @@ def run(args) -> int:
     _prepare(out)
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"
     print(f"[1/5] recording a scripted pour (seed {args.seed}) ...")
-    summary = record_demo(demo, seed=args.seed, duration=args.duration, material=args.material, progress=True)
+    summary = record_demo(demo, seed=args.seed, duration=args.duration, source=args.source, target=args.target,
+                          material=args.material, progress=True)
     print(f"      {summary['frames']} frames, '{summary['task']}', material in target at the end: "
           f"{summary['final_counts']['target']}/{summary['n_material']}")
     print("[2/5] building a LeRobot dataset from it ...")

@@ -28,7 +28,7 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.datasets.calibration import write_dataset_calibration
-from lfd.datasets.extract import PARTS, EpisodeData, ExtractOptions, PartResult, assemble, episode_parts, extract_part
+from lfd.datasets.extract import EpisodeData, ExtractOptions, PartResult, assemble, episode_parts, extract_part
 from lfd.datasets.features import build_features, depth_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
@@ -150,7 +150,9 @@ class _Writer:
             self.ds.add_frame(frame)
             self.bar.update()
             n += 1
+        self.bar.set_postfix_str("waiting for perception")
         ep: EpisodeData = result()
+        self.bar.set_postfix_str("")
         buf = self.ds.writer.episode_buffer  # lists of per-frame values until save_episode stacks them
         if buf["size"] != n or n != ep.n_frames:
             raise RuntimeError(f"{src.path}: wrote {n} frames but perception saw {ep.n_frames}")
@@ -173,7 +175,7 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     encodes them; each episode is saved, in input order, as soon as its parts are done."""
     jobs = [{p: _part_file(cache, i, p) for p in episode_parts(s, opts)} for i, s in enumerate(sources)]
     todo = [(s, str(f), opts, p) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
-    procs = min(len(todo), workers * len(PARTS))
+    procs = min(len(todo), workers * max(map(len, jobs)))   # `workers` episodes, each part in its own process
     pool = ProcessPoolExecutor(max_workers=procs, mp_context=_mp_context()) if todo else None
     futures = {job[1]: pool.submit(_extract_to, job) for job in todo}
 

@@ -48,6 +48,13 @@ def run(args) -> int:
     from lfd.sim.record import record_demo
     from lfd.viz.episode import log_episode
 
+    from lfd.sim.containers import CONTAINERS, MATERIALS
+
+    for name in (args.source, args.target):
+        CONTAINERS.get(name)            # a bad name fails here, before anything is written
+    MATERIALS.get(args.material)
+    if args.duration <= 0:
+        raise LfdUserError(f"--duration {args.duration}: must be > 0 seconds")
     out: Path = args.out
     _prepare(out)
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"

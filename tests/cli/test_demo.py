@@ -30,3 +30,9 @@ def test_demo_refuses_a_foreign_folder(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 2
     assert "not made by `lfd demo`" in capsys.readouterr().err
     assert (tmp_path / "mine.txt").read_text() == "keep"
+
+
+def test_demo_bad_names_fail_before_writing(tmp_path, capsys):
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out), "--source", "teapot"]) == 2
+    assert "unknown container 'teapot'" in capsys.readouterr().err and not out.exists()

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from lfd.cli.registry import register_modules
+from lfd.cli.registry import register_group
 
 # subcommand -> module; the order is the order shown in `lfd eval --help`.
 SUBCOMMANDS: dict[str, str] = {
@@ -23,8 +23,5 @@ SUBCOMMANDS: dict[str, str] = {
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("eval", help="evaluate a model or policy (detector, ...)", description=__doc__,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    s = p.add_subparsers(dest="eval_task", metavar="TASK")
-    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
-    register_modules(s, SUBCOMMANDS.values())
+    register_group(sub, "eval", "evaluate a model or policy (detector, ...)", __doc__, "eval_task", "TASK",
+                   SUBCOMMANDS.values())

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from lfd.cli.registry import register_modules
+from lfd.cli.registry import register_group
 
 # subcommand -> module; the order is the order shown in `lfd train --help`.
 SUBCOMMANDS: dict[str, str] = {
@@ -23,8 +23,5 @@ SUBCOMMANDS: dict[str, str] = {
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("train", help="train a model (cvrzs grasp regressors, ...)", description=__doc__,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    s = p.add_subparsers(dest="train_model", metavar="MODEL")
-    p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
-    register_modules(s, SUBCOMMANDS.values())
+    register_group(sub, "train", "train a model (cvrzs grasp regressors, ...)", __doc__, "train_model", "MODEL",
+                   SUBCOMMANDS.values())

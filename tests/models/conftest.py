@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 
 import pytest
+import torch
 
 
 @pytest.fixture
@@ -20,3 +21,12 @@ def no_network(monkeypatch):
                          (socket, "create_connection"), (socket, "getaddrinfo")):
         monkeypatch.setattr(target, name, refuse)
     return attempts
+
+
+@pytest.fixture
+def one_torch_thread():
+    """Tiny models run fastest on one thread, and the dev machine's two cores are shared."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(before)

@@ -17,13 +17,7 @@ from lfd.models.cvrzs import (
 )
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """Tiny models run fastest on one thread, and the dev machine's two cores are shared."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")   # tests/models/conftest.py
 
 
 # ---- folds -------------------------------------------------------------------------------------
@@ -211,7 +205,7 @@ CFG = CVRZSConfig(k=5, lr_stages=(0.01, 0.001), epochs=25, patience=5, batch_siz
 @pytest.fixture(scope="module")
 def trained():
     before = torch.get_num_threads()
-    torch.set_num_threads(1)          # module scope runs before the autouse one_thread
+    torch.set_num_threads(1)          # module scope runs before the one_torch_thread fixture
     x, y = tabular()
     ens = CVRZS(mlp, CFG)
     states = ens.fit(x[:300], y[:300])

@@ -86,13 +86,7 @@ def write_grasp_set(root: Path, objects=("pen", "nut", "spoon"), n_train: int = 
     return root
 
 
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    """Tiny models run fastest on one thread, and the dev machine's two cores are shared."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")   # tests/models/conftest.py
 
 
 @pytest.fixture(scope="module")

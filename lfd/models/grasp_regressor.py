@@ -66,9 +66,9 @@ class GraspConfig:
 
 # ---- targets ------------------------------------------------------------------------------------
 
-def wrap_half(a: torch.Tensor) -> torch.Tensor:
-    """Radians -> [-pi/2, pi/2): the gripper angle, which repeats every pi."""
-    return torch.remainder(a + math.pi / 2, math.pi) - math.pi / 2
+def wrap_half(a: torch.Tensor, period: float = math.pi) -> torch.Tensor:
+    """Radians -> [-period/2, period/2): by default the gripper angle, which repeats every pi."""
+    return torch.remainder(a + period / 2, period) - period / 2
 
 
 @dataclass(frozen=True)
@@ -245,6 +245,6 @@ def _decoded_spread(codec: TargetCodec, preds: torch.Tensor, comb: Combined,
         mean = torch.atan2((w[..., 0] * torch.sin(m * g[..., 3])).sum(0), (w[..., 0] * torch.cos(m * g[..., 3])).sum(0)) / m
         centre = torch.cat([centre[:, :3], wrap_half(mean)[:, None]], dim=1)
     xym = ((w * (g[..., :3] - centre[:, :3]) ** 2).sum(0) / n).sqrt()                 # (B, 3)
-    da = torch.remainder(g[..., 3] - centre[:, 3] + angle_period / 2, angle_period) - angle_period / 2   # (k, B)
+    da = wrap_half(g[..., 3] - centre[:, 3], angle_period)                           # (k, B)
     deg = ((w[..., 0] * da ** 2).sum(0) / n[:, 0]).sqrt() * 180 / math.pi            # (B,)
     return centre.float(), xym.float(), deg.float()

@@ -42,13 +42,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lfd.errors import LfdUserError
-    from lfd.eval.pick import EMBEDDED_OBJECTS, default_models, evaluate_pick, write_results
+    from lfd.eval.pick import default_models, embedded_objects, evaluate_pick, write_results
     from lfd.sim.objects import ONESHOT9
 
     if args.trials < 1 or not 1 <= args.n_objects <= 9:
         raise LfdUserError(f"--trials {args.trials} must be >= 1 and --n-objects {args.n_objects} in 1..9")
     if args.default_models:
-        args.objects = args.objects or list(EMBEDDED_OBJECTS)
+        args.objects = args.objects or embedded_objects()
         m = default_models(objects=args.objects)
         dirs = (m["prompt"], m["detector"], m["cvrzs"])
     elif None in (args.prompt_model, args.detector, args.cvrzs):

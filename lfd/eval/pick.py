@@ -448,19 +448,24 @@ def demo_pick(out: str | Path, seed: int = 0, target: str = "pen") -> dict:
 # ---- the embedded default models (lfd demo, --default-models, CI) ----------------------------------
 
 DEFAULT_MODELS = Path(__file__).resolve().parents[1] / "assets" / "pick"
-EMBEDDED_OBJECTS = ("pen",)   # scripts/embed_pick_models.py --objects
 
 
-def default_models(objects=EMBEDDED_OBJECTS) -> dict:
+def embedded_objects() -> list[str]:
+    """The objects with an embedded CVR-ZS model (scripts/embed_pick_models.py --objects)."""
+    root = DEFAULT_MODELS / "cvrzs"
+    return sorted(p.name for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
+
+
+def default_models(objects=None) -> dict:
     """Folders {prompt, detector, cvrzs} of the models embedded in the package (lfd/assets/pick):
     the recipe's prompt classifier and 20-CPU-minute detector (eval/pick_recipe.md) and the CVR-ZS
-    ensembles of the objects listed in SOURCE.json, stored as float16 by scripts/embed_pick_models.py."""
+    ensembles of `objects` (default: every embedded one), stored as float16 by scripts/embed_pick_models.py."""
     from lfd.errors import LfdUserError
 
     paths = {"prompt": DEFAULT_MODELS / "prompt", "detector": DEFAULT_MODELS / "detector",
              "cvrzs": DEFAULT_MODELS / "cvrzs"}
-    have = sorted(p.name for p in paths["cvrzs"].iterdir()) if paths["cvrzs"].is_dir() else []
-    missing = [o for o in objects if o not in have]
+    have = embedded_objects()
+    missing = [o for o in objects or () if o not in have]
     if missing or not (paths["detector"] / "config.json").is_file():
         raise LfdUserError(f"{DEFAULT_MODELS}: no embedded model for {', '.join(missing) or 'the detector'} "
                            f"(embedded: {', '.join(have) or 'none'}); pass --prompt-model, --detector and --cvrzs "

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.datasets.sources import Source, iter_video, open_source
+from lfd.fileio import atomic_write
 
 PARTS = ("containers", "hands")
 
@@ -34,15 +34,6 @@ class ExtractOptions:
     min_valid_share: float = 0.8   # quality gate: share of frames with a valid source cylinder
 
 
-def _save_npz(path: Path, quality: dict, **arrays: np.ndarray) -> None:
-    """Atomic: write beside, then rename, so a killed worker never leaves a torn cache file."""
-    buf = io.BytesIO()
-    np.savez(buf, quality=np.array(json.dumps(quality, sort_keys=True)), **arrays)
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
-    tmp.write_bytes(buf.getvalue())
-    os.replace(tmp, path)
-
-
 @dataclass
 class PartResult:
     """One part's arrays (`hands`, or `state` and `action`) and its quality entries."""
@@ -51,7 +42,10 @@ class PartResult:
     quality: dict
 
     def save(self, path: Path) -> None:
-        _save_npz(path, self.quality, **self.arrays)
+        """Atomic: write beside, then rename, so a killed worker never leaves a torn cache file."""
+        buf = io.BytesIO()
+        np.savez(buf, quality=np.array(json.dumps(self.quality, sort_keys=True)), **self.arrays)
+        atomic_write(path, buf.getvalue())
 
     @classmethod
     def load(cls, path: Path) -> "PartResult":

@@ -56,6 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd.errors import LfdUserError
+from lfd.fileio import atomic_write
 from lfd.perception.grasp import grasp_from_keypoints
 from lfd.perception.hand_identity import SlotAssigner
 from lfd.perception.smoothing import OneEuroFilter, min_cutoff_for_lag
@@ -189,18 +190,7 @@ class HandTrack:
                 "grasp": [round(float(v), 3) for v in g[:3]] + [round(float(g[3]), 6)]}
 
     def save_json(self, path: str | Path) -> None:
-        _atomic_write(Path(path), json.dumps(self.to_json(), separators=(",", ":")) + "\n")
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", dir=path.parent)
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual permissions
-    os.replace(tmp, path)
+        atomic_write(path, json.dumps(self.to_json(), separators=(",", ":")) + "\n")
 
 
 # --- MediaPipe --------------------------------------------------------------------------------------

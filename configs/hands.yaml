@@ -8,6 +8,7 @@ rescue: true                   # images: second pass on tiles / brightened copie
 rescue_confidence: 0.7
 video_width: 640               # detection width for video frames; keypoints stay in original pixels
 max_gap_frames: 15             # a lost hand keeps its id this many frames
+search_every: 2                # videos: with no hand in view, look every n-th frame (1 = every frame)
 smoothing:
   enabled: true
   max_lag_frames: 1.0          # One-Euro min_cutoff = fps / (2 pi max_lag_frames)

@@ -34,6 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--resume", action="store_true", help="reuse episodes extracted by an interrupted build")
     b.add_argument("--no-hands", action="store_true", help="skip MediaPipe hand keypoints")
     b.add_argument("--hand-model", default=None, help="HandLandmarker .task file (default: lfd cache)")
+    b.add_argument("--hand-search-every", type=int, default=2,
+                   help="while no hand is in view, MediaPipe looks on every n-th frame (1 = every frame; "
+                        "a hand coming into view is found up to n-1 frames late)")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
@@ -54,7 +57,10 @@ def run_build(args) -> int:
 
     if not 0.0 <= args.min_valid_share <= 1.0:
         raise LfdUserError(f"--min-valid-share {args.min_valid_share}: must be in [0, 1]")
-    opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model, min_valid_share=args.min_valid_share)
+    if args.hand_search_every < 1:
+        raise LfdUserError(f"--hand-search-every {args.hand_search_every}: must be >= 1 (1 = every frame)")
+    opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model,
+                          hand_search_every=args.hand_search_every, min_valid_share=args.min_valid_share)
     s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
                       resume=args.resume, opts=opts)
     print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames")

@@ -46,6 +46,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--num-hands", type=int, default=None, help="most hands per frame (default 2)")
     p.add_argument("--video-width", type=int, default=None,
                    help="resize video frames to this width for detection (default 640; 0 = native)")
+    p.add_argument("--search-every", type=int, default=None,
+                   help="videos: while no hand is in view, look on every n-th frame only (default 2; "
+                        "1 = every frame); a hand coming into view is found up to n-1 frames late")
     p.add_argument("--no-smooth", action="store_true", help="videos: keep MediaPipe's raw keypoints")
     p.add_argument("--no-rescue", action="store_true", help="images: skip the second pass for missed hands")
     p.add_argument("--max-frames", type=int, default=None, help="videos: stop after this many frames")
@@ -59,7 +62,8 @@ def _config(args: argparse.Namespace):
 
     cfg = load_yaml(HandsConfig, args.config) if args.config else HandsConfig()
     changes = {k: v for k, v in {"model_path": str(args.model) if args.model else None,
-                                 "num_hands": args.num_hands, "video_width": args.video_width}.items()
+                                 "num_hands": args.num_hands, "video_width": args.video_width,
+                                 "search_every": args.search_every}.items()
                if v is not None}
     if args.no_rescue:
         changes["rescue"] = False

@@ -28,8 +28,9 @@ PARTS = ("containers", "hands")
 
 @dataclass(frozen=True)
 class ExtractOptions:
-    hands: bool = True             # run MediaPipe on every frame
+    hands: bool = True             # run MediaPipe over the frames
     hand_model: str | None = None  # HandLandmarker .task path (else $LFD_HAND_MODEL / the lfd cache)
+    hand_search_every: int = 2     # with no hand in view, MediaPipe looks every n-th frame (HandsConfig)
     prompt: str = "container"      # text prompt passed to the segmenter
     min_valid_share: float = 0.8   # quality gate: share of frames with a valid source cylinder
 
@@ -85,9 +86,10 @@ def _extract_hands(src: Source, opts: ExtractOptions) -> PartResult:
     from lfd.perception.hands import HandsConfig, VideoHandTracker
 
     rows = []
-    with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=C.NUM_HANDS), src.fps) as tracker:
+    with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=C.NUM_HANDS,
+                                       search_every=opts.hand_search_every), src.fps) as tracker:
         for i, rgb in enumerate(iter_video(src.video)):  # RGB only: no depth decoding
-            rows.append(_hands_row(tracker.step(np.ascontiguousarray(rgb[:, :, ::-1]), i)))
+            rows.append(_hands_row(tracker.step(rgb, i, rgb=True)))
     hands = np.stack(rows)
     present = hands[:, [h * len(C.HAND_FIELDS) for h in range(C.NUM_HANDS)]] > 0
     return PartResult({"hands": hands}, {"hands_found_share": float(present.any(axis=1).mean())})

@@ -17,6 +17,10 @@ small or dark hands are the usual misses; overlapping finds are merged by box ov
 Videos run VIDEO mode (timestamps in ms, landmarks tracked between frames), on frames resized to
 `video_width` (keypoints are reported in the original pixels), then keep hand identity across
 frames (`hand_identity.SlotAssigner`) and smooth causally (`smoothing.OneEuroFilter`, lag <= 1 frame).
+While no hand is in view, MediaPipe looks on every `search_every`-th frame only (default 2; the
+frames between report no hand): its palm detector is almost all of a frame's cost when there is
+nothing to track (14 ms of 14 on a 640x480 frame here), and a hand coming into view is found at
+most `search_every - 1` frames late.  Once a hand is found every frame is processed.
 
 Frame and units: keypoints_px are image pixels, x right, y down, origin at the top-left *corner*
 of the image (MediaPipe's normalised coordinate times width / height).  keypoints_world are metres
@@ -105,6 +109,7 @@ class HandsConfig:
     rescue_confidence: float = 0.7         # stricter: tiles see more clutter per hand
     video_width: int = 640                 # frames resized to this width for MediaPipe; 0 = native
     max_gap_frames: int = 15               # a lost hand keeps its id this long
+    search_every: int = 2                  # videos: while no hand is in view, look every n-th frame
     smoothing: SmoothingConfig = field(default_factory=SmoothingConfig)
 
     def __post_init__(self) -> None:
@@ -118,6 +123,8 @@ class HandsConfig:
             raise ValueError(f"video_width={self.video_width}: use 0 (native) or >= 64 px")
         if self.max_gap_frames < 0:
             raise ValueError(f"max_gap_frames={self.max_gap_frames}: must be >= 0")
+        if self.search_every < 1:
+            raise ValueError(f"search_every={self.search_every}: must be >= 1 (1 = every frame)")
 
 
 @dataclass
@@ -492,6 +499,8 @@ class VideoHandTracker:
         self._f_px = OneEuroFilter(cutoff, sm.beta_px, sm.d_cutoff)
         self._f_world = OneEuroFilter(cutoff, sm.beta_m, sm.d_cutoff)
         self._last_ms = -1
+        self._seen = False          # the last processed frame had a hand
+        self.searched = 0           # frames given to MediaPipe
 
     def __enter__(self) -> VideoHandTracker:
         self._lm.__enter__()
@@ -500,23 +509,28 @@ class VideoHandTracker:
     def __exit__(self, *exc) -> None:
         self._lm.__exit__()
 
-    def _detect(self, bgr: np.ndarray, index: int) -> list[Hand]:
+    def _detect(self, image: np.ndarray, index: int, rgb: bool) -> list[Hand]:
         import cv2
 
-        h, w = bgr.shape[:2]
+        h, w = image.shape[:2]
         target = self.config.video_width
-        small = bgr if not target or w <= target else cv2.resize(
-            bgr, (target, round(h * target / w)), interpolation=cv2.INTER_AREA)
+        small = image if not target or w <= target else cv2.resize(
+            image, (target, round(h * target / w)), interpolation=cv2.INTER_AREA)
         ms = max(round(index * 1000.0 / self.fps), self._last_ms + 1)  # MediaPipe needs increasing ms
         self._last_ms = ms
-        hands = self._lm.detect(cv2.cvtColor(small, cv2.COLOR_BGR2RGB), ms)
+        hands = self._lm.detect(np.ascontiguousarray(small) if rgb else cv2.cvtColor(small, cv2.COLOR_BGR2RGB), ms)
         ratio = np.array([w / small.shape[1], h / small.shape[0]])
         for hand in hands:
             hand.keypoints_px = hand.keypoints_px * ratio  # back to the original pixels
         return hands
 
-    def step(self, bgr: np.ndarray, index: int) -> FrameHands:
-        hands = self._detect(bgr, index)
+    def step(self, image: np.ndarray, index: int, rgb: bool = False) -> FrameHands:
+        """Frame `index` (BGR, OpenCV's order; RGB with `rgb=True`)."""
+        if self._seen or index % self.config.search_every == 0:
+            hands = self._detect(image, index, rgb)
+            self._seen, self.searched = bool(hands), self.searched + 1
+        else:
+            hands = []   # nothing in view at the last look: skip the palm search on this frame
         slots = self._assigner.assign(np.array([hd.keypoints_px[WRIST] for hd in hands]).reshape(-1, 2),
                                       np.array([hd.size_px for hd in hands]), [hd.handedness for hd in hands])
         px, world, score = _slot_arrays(self.config.num_hands)

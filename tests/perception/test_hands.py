@@ -178,6 +178,24 @@ def test_missing_frames_are_marked_absent_and_the_hand_keeps_its_id(hand_model_f
     assert np.array_equal(out[30].keypoints_px, out[30].keypoints_px_raw, equal_nan=True)  # fresh restart
 
 
+def test_with_no_hand_in_view_the_search_runs_every_nth_frame(hand_model_file):
+    """Real frames 0-19, blank 20-30, real again from 31 (odd): every frame is searched while a
+    hand is in view; with none, only every 2nd, so the hand coming back at 31 is found at 32."""
+    cap, info = open_video(_video())
+    frames = [f for _, f in zip(range(40), iter_frames(cap))]
+    cap.release()
+    seq = frames[:20] + [np.full_like(frames[0], 128)] * 11 + frames[20:34]
+    present, searched = {}, {}
+    for every in (1, 2):
+        with VideoHandTracker(HandsConfig(search_every=every), info.fps) as tr:
+            present[every] = np.array([tr.step(f, i).present[0] for i, f in enumerate(seq)])
+            searched[every] = tr.searched
+    assert present[1][:20].all() and not present[1][20:31].any() and present[1][31:].all()
+    assert searched[1] == len(seq)
+    assert present[2][:20].all() and not present[2][20:32].any() and present[2][32:].all()
+    assert searched[2] == len(seq) - 6      # 21, 23, 25, 27, 29 and 31 skipped
+
+
 def test_two_hands_keep_their_ids(hand_model_file):
     """Each frame beside its mirror image: two hands, one per half; ids must not swap."""
     cap, info = open_video(_video())

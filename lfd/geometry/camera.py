@@ -104,20 +104,46 @@ def check_rigid(T: np.ndarray, what: str = "transform") -> np.ndarray:
 
 
 def depth_normals(depth: np.ndarray, K: np.ndarray, step: int = 2, max_jump: float = 0.02,
-                  offset: tuple[int, int] = (0, 0)) -> np.ndarray:
-    """Unit surface normals (H, W, 3) from a depth image (or crop at `offset`), camera frame.
+                  offset: tuple[int, int] = (0, 0), at: tuple[np.ndarray, np.ndarray] | None = None
+                  ) -> np.ndarray:
+    """Unit surface normals from a depth image (or crop at `offset`), camera frame: (H, W, 3),
+    or (M, 3) at the crop pixels `at` = (v, u) only (a fit needs a subsample's normals).
 
     n = (P(u+s) - P(u-s)) x (P(v+s) - P(v-s)), oriented towards the camera (n . P < 0).  Pixels
-    whose stencil touches invalid depth or a jump > `max_jump` metres (an object edge) get NaN.
-    A stencil of `step` pixels averages depth quantisation: the normal's angular noise is about
-    sigma_z / (2 * step * pixel_size).
+    whose stencil touches invalid depth or a jump > `max_jump` metres (an object edge), or leaves
+    the image, get NaN.  A stencil of `step` pixels averages depth quantisation: the normal's
+    angular noise is about sigma_z / (2 * step * pixel_size).
     """
     K = check_intrinsics(K)
     h, w = depth.shape
     s = step
-    n = np.full((h, w, 3), np.nan)
-    if h <= 2 * s or w <= 2 * s:
-        return n
+    if at is None:
+        v, u = (a.ravel() for a in np.mgrid[0:h, 0:w])
+    else:
+        v, u = np.asarray(at[0], dtype=np.intp), np.asarray(at[1], dtype=np.intp)
+    n = np.full((len(v), 3), np.nan)
+    inside = (v >= s) & (v < h - s) & (u >= s) & (u < w - s)
+    v, u = v[inside], u[inside]
+    zz = np.where(valid_depth(depth), depth, np.nan).astype(np.float64).ravel()
+    flat = v * w + u
+
+    def point(dv: int, du: int):   # the stencil's point at (v + dv, u + du); NaN where invalid
+        z = zz[flat + (dv * w + du)]
+        return (u + (du + offset[1]) - K[0, 2]) * z / K[0, 0], (v + (dv + offset[0]) - K[1, 2]) * z / K[1, 1], z
+
+    c, r, l, d, t = point(0, 0), point(0, s), point(0, -s), point(s, 0), point(-s, 0)
+    du = [a - b for a, b in zip(r, l)]                 # central differences along u and v
+    dv = [a - b for a, b in zip(d, t)]
+    cx = du[1] * dv[2] - du[2] * dv[1]                 # du x dv, written out: np.cross is slow
+    cy = du[2] * dv[0] - du[0] * dv[2]
+    cz = du[0] * dv[1] - du[1] * dv[0]
+    norm = np.sqrt(cx * cx + cy * cy + cz * cz)
+    bad = (np.maximum(np.abs(du[2]), np.abs(dv[2])) > max_jump) | ~(norm > 0) | np.isnan(c[2])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv = np.where(bad, np.nan, 1.0 / norm)
+        inv *= np.where(cx * c[0] + cy * c[1] + cz * c[2] > 0, -1.0, 1.0)
+    n[inside] = np.stack([cx * inv, cy * inv, cz * inv], axis=1)
+    return n if at is not None else n.reshape(h, w, 3)
     z = np.where(valid_depth(depth), depth, np.nan).astype(np.float64)
     v, u = np.mgrid[offset[0]:offset[0] + h, offset[1]:offset[1] + w]
     x, y = (u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1]

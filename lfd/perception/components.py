@@ -72,10 +72,25 @@ def _components_of(binary: np.ndarray, min_area_px: int) -> list[Component]:
     return comps
 
 
+def median_u8(x: np.ndarray) -> float:
+    """np.median of uint8 values by counting (O(N), no sort): the middle value, or the mean of
+    the two middle ones."""
+    c = np.cumsum(np.bincount(x, minlength=256))
+    n = len(x)
+    return 0.5 * float(np.searchsorted(c, (n - 1) // 2, "right") + np.searchsorted(c, n // 2, "right"))
+
+
+def lab_chroma(rgb: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lab chroma of the mask's pixels as columns (2, N) float32, and their medians (2,) float32."""
+    lab = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2LAB)
+    a, b = lab[..., 1][mask], lab[..., 2][mask]
+    med = np.array([median_u8(a), median_u8(b)], np.float32) if len(a) else np.full(2, np.nan, np.float32)
+    return np.stack([a, b]).astype(np.float32), med
+
+
 def _chroma(rgb: np.ndarray, c: Component) -> np.ndarray:
     x, y, w, h = c.bbox
-    lab = cv2.cvtColor(np.ascontiguousarray(rgb[y:y + h, x:x + w]), cv2.COLOR_RGB2LAB)
-    return np.median(lab[c.mask][:, 1:].astype(np.float32), axis=0)
+    return lab_chroma(rgb[y:y + h, x:x + w], c.mask)[1]
 
 
 def _touch(a: Component, b: Component, gap: int) -> bool:

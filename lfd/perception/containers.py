@@ -34,7 +34,7 @@ from lfd.geometry.cylinder import (
     with_extent_of,
 )
 from lfd.geometry.plane import Plane
-from lfd.perception.components import Component
+from lfd.perception.components import Component, lab_chroma
 from lfd.perception.config import PerceptionConfig
 from lfd.perception.frames import CameraModel, Frame
 
@@ -58,11 +58,9 @@ def color_inliers(rgb: np.ndarray, mask: np.ndarray, max_distance: float) -> np.
     container is one colour under shading (L varies, a and b little); material is another."""
     if max_distance <= 0 or not mask.any():
         return mask
-    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB)[..., 1:].astype(np.float32)   # (h, w, 2)
-    ab = lab[mask]
-    med = np.median(ab, axis=0)
+    ab, med = lab_chroma(rgb, mask)
     keep = np.zeros_like(mask)
-    keep[mask] = ((ab - med) ** 2).sum(1) <= max_distance ** 2
+    keep[mask] = (ab[0] - med[0]) ** 2 + (ab[1] - med[1]) ** 2 <= max_distance ** 2
     return keep
 
 
@@ -105,10 +103,10 @@ def snap_base_to_table(cyl: Cylinder, table: Plane, snap: float, max_tilt_deg: f
     return replace(cyl, center=center, height=new_h, radius=float(radius))
 
 
-def _fits(points: np.ndarray, normals: np.ndarray, cfg) -> tuple[Cylinder, Cylinder]:
+def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg) -> tuple[Cylinder, Cylinder]:
+    """Both cylinders; the surface fit uses points[sub] with their `normals`."""
     f = cfg.fit
-    sub = _subsample(len(points), f.max_points)
-    surface = fit_surface_cylinder(points[sub], normals[sub], min_scale=f.min_scale,
+    surface = fit_surface_cylinder(points[sub], normals, min_scale=f.min_scale,
                                    max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
     surface = with_extent_of(surface, points[_subsample(len(points), f.max_points_enclosing)])
     enclosing = fit_enclosing_cylinder(points[_subsample(len(points), f.max_points_enclosing)],
@@ -145,9 +143,10 @@ def observe_component(frame: Frame, comp: Component, camera: CameraModel, cfg: P
         obs.reason = f"too few valid depth points ({len(pts)} < {f.min_points})"
     if obs.reason:
         return obs
-    normals = depth_normals(depth, camera.K, f.normal_step, c.depth_edge, offset=(y0, x0))[v - y0, u - x0]
+    sub = _subsample(len(pts), f.max_points)
+    normals = depth_normals(depth, camera.K, f.normal_step, c.depth_edge, offset=(y0, x0), at=(v[sub] - y0, u[sub] - x0))
     try:
-        surface, enclosing = _fits(pts, normals, cfg)
+        surface, enclosing = _fits(pts, sub, normals, cfg)
     except DegeneratePointsError as exc:
         obs.reason = f"no cylinder: {exc}"
         return obs

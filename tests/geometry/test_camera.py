@@ -98,3 +98,15 @@ def test_normals_are_nan_across_depth_jumps_and_holes():
     assert np.isfinite(n[5, 4]).all() and np.isfinite(n[4, 4]).all()
     assert np.isfinite(n[20, 8]).all() and np.isfinite(n[20, 24]).all()
     assert valid_depth(np.array([0.0, np.nan, 0.5]), 0.1, 1.0).tolist() == [False, False, True]
+
+
+def test_normals_at_pixels_equal_the_full_image_ones():
+    rng = np.random.default_rng(3)
+    depth = (1.0 + 0.05 * rng.standard_normal((40, 50))).astype(np.float32)
+    depth[10:20, 30:] += 0.3                     # a jump
+    depth[rng.integers(0, 40, 30), rng.integers(0, 50, 30)] = 0.0   # holes
+    full = depth_normals(depth, K, step=2, max_jump=0.05, offset=(7, 11))
+    v, u = rng.integers(0, 40, 500), rng.integers(0, 50, 500)   # the image margin included
+    at = depth_normals(depth, K, step=2, max_jump=0.05, offset=(7, 11), at=(v, u))
+    np.testing.assert_array_equal(at, full[v, u])
+    assert np.isnan(at).any() and np.isfinite(at).any()

@@ -4,7 +4,8 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
     MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py
 
 Reports the build without and with MediaPipe hands (the build's default), each as wall time and as
-a ratio to the lerobot-only baseline of the same run.  The acceptance bar: at most 10 s (real time)
+a ratio to the lerobot-only baseline of the same run (same encoder settings as the build: lerobot's
+codecs, one thread per stream).  The acceptance bar: at most 10 s (real time)
 on 2 cores.
 """
 
@@ -22,7 +23,7 @@ def lerobot_only(demo: Path, out: Path) -> float:
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from lfd import constants as C
-    from lfd.datasets.build import QUEUE, _wait_for_encoder
+    from lfd.datasets.build import ENCODER_THREADS, QUEUE, _wait_for_encoder
     from lfd.datasets.features import build_features, depth_encoder
     from lfd.datasets.sources import open_source
 
@@ -30,7 +31,8 @@ def lerobot_only(demo: Path, out: Path) -> float:
     src = open_source(demo)
     feats = {k: v for k, v in build_features(src.width, src.height, True).items() if k in (C.OBS_IMAGE, C.OBS_DEPTH)}
     ds = LeRobotDataset.create("bench/raw", fps=int(src.fps), features=feats, root=out, use_videos=True,
-                               streaming_encoding=True, encoder_queue_maxsize=QUEUE, depth_encoder=depth_encoder())
+                               streaming_encoding=True, encoder_queue_maxsize=QUEUE, depth_encoder=depth_encoder(),
+                               encoder_threads=ENCODER_THREADS)   # the build's setting
     for rgb, depth in src.frames():
         _wait_for_encoder(ds, QUEUE - 2)  # lerobot drops frames when its queue is full
         ds.add_frame({C.OBS_IMAGE: rgb, C.OBS_DEPTH: depth[..., None], "task": "pour"})

@@ -35,6 +35,11 @@ from lfd.errors import LfdUserError
 
 BUILD_FILE = "meta/lfd_build.json"
 QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
+ENCODER_THREADS = 1
+"""Threads per video encoder.  One: x265 (the depth stream) writes different bytes for different
+thread counts, so a machine's core count or --workers would change the dataset's files; and on
+2 cores shared with the extraction processes one thread spends less CPU (SVT-AV1 at 2 threads
+and x265's pools cost ~10% more here).  One thread encodes ~110 frames/s per stream here."""
 
 
 def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
@@ -129,7 +134,7 @@ class _Writer:
         feats = build_features(first.width, first.height, first.has_depth)
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
-                                        depth_encoder=depth_encoder())
+                                        depth_encoder=depth_encoder(), encoder_threads=ENCODER_THREADS)
         self.plan, self.report = plan, []
         self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
 

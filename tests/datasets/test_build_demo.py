@@ -28,6 +28,10 @@ def _col(ds, key) -> np.ndarray:
     return np.stack(np.asarray(ds.hf_dataset.with_format("numpy")[key][:]))
 
 
+def _video_hashes(root) -> dict:
+    return {p.relative_to(root): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.glob("videos/**/*.mp4"))}
+
+
 def _parquet_hash(root) -> str:
     """Hash of the data columns (not file bytes: parquet embeds writer metadata)."""
     ds = LeRobotDataset("t/x", root=root, video_backend="pyav")
@@ -89,6 +93,7 @@ def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path):
     out2 = tmp_path / "w2"
     build_dataset(small_demos, out2, "t/pour", workers=2, opts=NO_HANDS, progress=False)
     assert _parquet_hash(out2) == _parquet_hash(built[0])
+    assert len(_video_hashes(out2)) == 2 and _video_hashes(out2) == _video_hashes(built[0])   # byte for byte
     h1 = [r["hash"] for r in built[1]["report"]]
     assert h1 == [r["hash"] for r in json.loads((out2 / "meta" / "lfd_build.json").read_text())["report"]]
 

@@ -34,7 +34,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from lfd.geometry.rotations import orient_axes, rotation_vector
 
@@ -66,6 +65,25 @@ def runs(valid: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
 
 
+def savgol(x: np.ndarray, window: int, polyorder: int) -> np.ndarray:
+    """Savitzky-Golay smoothing along axis 0, as scipy.signal.savgol_filter(x, window, polyorder,
+    axis=0, mode="interp"): each interior sample is the value at its centre of the least-squares
+    polynomial through its window; the first and last window // 2 samples take the end windows'
+    polynomials.  (Here so that perception does not import scipy.signal, 0.4 s.)"""
+    x = np.asarray(x, dtype=np.float64)
+    n, h = len(x), window // 2
+    if window % 2 == 0 or not polyorder < window <= n:
+        raise ValueError(f"savgol: need an odd window in (polyorder, len] = ({polyorder}, {n}], got {window}")
+    V = np.vander(np.arange(window, dtype=np.float64) - h, polyorder + 1, increasing=True)
+    H = V @ np.linalg.pinv(V)                       # (window, window): samples -> fitted values
+    out = np.empty_like(x)
+    windows = np.lib.stride_tricks.sliding_window_view(x, window, axis=0)   # (n - window + 1, ..., window)
+    out[h:n - h] = windows @ H[h]
+    out[:h] = np.tensordot(H[:h], x[:window], axes=1)
+    out[n - h:] = np.tensordot(H[window - h:], x[n - window:], axes=1)
+    return out
+
+
 def smooth_runs(x: np.ndarray, valid: np.ndarray, window: int, polyorder: int) -> np.ndarray:
     """Centred Savitzky-Golay along axis 0 on each valid run separately; invalid rows -> NaN."""
     out = np.full(np.shape(x), np.nan)
@@ -73,7 +91,7 @@ def smooth_runs(x: np.ndarray, valid: np.ndarray, window: int, polyorder: int) -
         n = b - a
         w = min(window, n if n % 2 else n - 1)
         if w > polyorder and w >= 3:
-            out[a:b] = savgol_filter(x[a:b], w, polyorder, axis=0, mode="interp")
+            out[a:b] = savgol(x[a:b], w, polyorder)
         else:
             out[a:b] = x[a:b]
     return out

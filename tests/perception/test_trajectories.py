@@ -60,3 +60,16 @@ def test_invalid_frames_break_differences():
     assert np.isnan(tr.velocity[6]).all() and np.isnan(tr.velocity[7]).all()
     assert tr.velocity[5, 0] == pytest.approx(0.3) and tr.velocity[8, 0] == pytest.approx(0.3)
     assert np.all(tr.tilt[valid] < 1e-12)
+
+
+def test_savgol_equals_scipy_interp_mode():
+    from scipy.signal import savgol_filter
+
+    from lfd.perception.trajectories import savgol
+
+    rng = np.random.default_rng(0)
+    for n, w, p in [(3, 3, 1), (9, 9, 2), (10, 5, 2), (301, 9, 2), (40, 7, 3)]:
+        x = rng.normal(size=(n, 3))
+        np.testing.assert_allclose(savgol(x, w, p), savgol_filter(x, w, p, axis=0, mode="interp"), atol=1e-12)
+    with pytest.raises(ValueError, match="odd window"):
+        savgol(np.zeros((5, 3)), 4, 2)

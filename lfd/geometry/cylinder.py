@@ -515,7 +515,7 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None)
             step = 0.5 * step
             q2, a2, r2, k2 = 0.5 * (q + q2), _unit(a + 0.5 * (a2 - a)), 0.5 * (r + r2), 0.5 * (k + k2)
         q, a, r, k, vhat, d, h = q2, a2, r2, k2, vhat2, d2, h2
-        if np.abs(step).max() < 1e-2 * min_scale:   # well below the noise floor
+        if np.abs(step).max() < 1e-1 * min_scale:   # well below the noise floor
             break
     return q, a, r, k, wts > 0, scale
 

@@ -48,7 +48,7 @@ def iter_video(path: Path) -> Iterator[np.ndarray]:
     import av
 
     with av.open(str(path)) as c:
-        c.streams.video[0].thread_type = "AUTO"
+        c.streams.video[0].thread_count = 1   # see frames.iter_rgb
         for frame in c.decode(video=0):
             yield frame.to_ndarray(format="rgb24")
 

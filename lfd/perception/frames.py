@@ -122,6 +122,9 @@ def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
     except av.FFmpegError as exc:
         raise LfdUserError(f"{path}: cannot open the video ({exc})") from None
     with container:
+        # one thread: ~1500 frames/s of 640x480 H.264 here, far ahead of any consumer, and 30%
+        # less CPU than FFmpeg's frame threads, CPU that the perception beside it needs
+        container.streams.video[0].thread_count = 1
         for frame in container.decode(video=0):
             yield frame.to_ndarray(format="rgb24")
 

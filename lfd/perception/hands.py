@@ -18,9 +18,10 @@ Videos run VIDEO mode (timestamps in ms, landmarks tracked between frames), on f
 `video_width` (keypoints are reported in the original pixels), then keep hand identity across
 frames (`hand_identity.SlotAssigner`) and smooth causally (`smoothing.OneEuroFilter`, lag <= 1 frame).
 While no hand is in view, MediaPipe looks on every `search_every`-th frame only (default 2; the
-frames between report no hand): its palm detector is almost all of a frame's cost when there is
-nothing to track (14 ms of 14 on a 640x480 frame here), and a hand coming into view is found at
-most `search_every - 1` frames late.  Once a hand is found every frame is processed.
+frames between report no hand): with nothing to track, a frame's whole cost is the palm detector
+(14 ms here), and a hand coming into view is found at most `search_every - 1` frames late.  Once
+a hand is found every frame is processed.  On the real hand video (a hand in every frame) 1 and 2
+give identical keypoints.
 
 Frame and units: keypoints_px are image pixels, x right, y down, origin at the top-left *corner*
 of the image (MediaPipe's normalised coordinate times width / height).  keypoints_world are metres

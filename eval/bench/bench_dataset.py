@@ -3,16 +3,22 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
 
     MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py
 
-Reports the build without and with MediaPipe hands (the build's default), each as wall time and as
-a ratio to the lerobot-only baseline of the same run (same encoder settings as the build: lerobot's
-codecs, one thread per stream).  The acceptance bar: at most 10 s (real time)
-on 2 cores.
+Reports the build without and with MediaPipe hands (the build's default), each as wall time (median
+and range over interleaved runs), as a ratio to the lerobot-only baseline of the same runs, and as
+CPU seconds of the main process (decoding, lerobot and its encoder threads) and of the extraction
+processes.  The baseline uses the build's encoder settings (lerobot's codecs, one thread per
+stream).  The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after
+the imports (`lfd dataset build` adds ~5 CPU-s importing lerobot, torch and transformers, partly
+overlapped with the extraction).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import resource
 import shutil
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -41,26 +47,44 @@ def lerobot_only(demo: Path, out: Path) -> float:
     return time.perf_counter() - t0
 
 
+def _cpu() -> tuple[float, float]:
+    """CPU seconds so far of this process (its threads: lerobot's encoders) and of its reaped
+    children (the extraction processes)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime, kids.ru_utime + kids.ru_stime
+
+
 def main() -> None:
-    argparse.ArgumentParser(description=__doc__).parse_args()
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
+    args = ap.parse_args()
     from lfd.datasets.build import build_dataset
     from lfd.datasets.extract import ExtractOptions
     from lfd.sim.record import record_demo
 
+    rows: dict[str, list[tuple[float, float, float]]] = {}   # what -> [(wall, main CPU, children CPU)]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
-        base = lerobot_only(tmp / "demo", tmp / "raw")
-        times = {}
-        for hands in (False, True):
-            t0 = time.perf_counter()
-            build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False)
-            times[hands] = time.perf_counter() - t0
-            shutil.rmtree(tmp / "ds")
-    print(f"lerobot alone (RGB + depth videos, no perception): {base:.1f} s for 10 s of demo")
-    for hands, t in times.items():
-        print(f"lfd dataset build ({'with' if hands else 'without'} hands): {t:.1f} s "
-              f"= {10.0 / t:.2f}x real time, {t / base:.2f}x the lerobot-only time")
+        for _ in range(args.runs):
+            for what in ("lerobot alone", "without hands", "with hands"):
+                c0, t0 = _cpu(), time.perf_counter()
+                if what == "lerobot alone":
+                    lerobot_only(tmp / "demo", tmp / "ds")
+                else:
+                    build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=what == "with hands"),
+                                  progress=False)
+                wall, c1 = time.perf_counter() - t0, _cpu()
+                rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
+                shutil.rmtree(tmp / "ds")
+    base = statistics.median(r[0] for r in rows["lerobot alone"])
+    print(f"10 s, 30 fps, 640x480 RGB-D demo; {args.runs} runs; {os.cpu_count()} cores; median [min-max]")
+    for what, rs in rows.items():
+        walls = [r[0] for r in rs]
+        med = statistics.median(walls)
+        print(f"{what:14s}: {med:5.2f} s [{min(walls):.2f}-{max(walls):.2f}] = {10.0 / med:.2f}x real time, "
+              f"{med / base:.2f}x lerobot alone; CPU s: main {statistics.median(r[1] for r in rs):.1f}, "
+              f"extraction processes {statistics.median(r[2] for r in rs):.1f}")
 
 
 if __name__ == "__main__":

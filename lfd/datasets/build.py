@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import shutil
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
@@ -127,14 +128,20 @@ class _Writer:
     """lerobot's LeRobotDataset in write mode, fed one episode at a time in input order."""
 
     def __init__(self, sources, tmp: Path, plan: dict, progress: bool) -> None:
+        import datasets
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
         from tqdm import tqdm
 
+        self._hf_bars = datasets.is_progress_bar_enabled()   # lerobot's per-episode "Map" bars: ours is enough
+        datasets.disable_progress_bars()
+
         first = sources[0]
         feats = build_features(first.width, first.height, first.has_depth)
+        os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1: errors only, not its 20-line banner per episode
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
-                                        depth_encoder=depth_encoder(), encoder_threads=ENCODER_THREADS)
+                                        depth_encoder=depth_encoder(), encoder_threads=ENCODER_THREADS,
+                                        video_backend="pyav")   # what lfd reads with; skips the torchcodec probe
         self.plan, self.report = plan, []
         self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
 
@@ -169,8 +176,12 @@ class _Writer:
                             "hash": episode_hash(ep), **ep.quality})
 
     def finish(self) -> list[dict]:
+        import datasets
+
         self.bar.close()
         self.ds.finalize()
+        if self._hf_bars:
+            datasets.enable_progress_bars()
         return self.report
 
 

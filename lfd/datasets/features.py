@@ -34,7 +34,9 @@ def build_features(width: int, height: int, has_depth: bool) -> dict:
 
 def depth_encoder():
     """lerobot's depth encoder (HEVC, lossless x265 on its 12-bit log quantisation) for 0.05-4 m;
-    preset ultrafast: about 3x faster than x265's default here, still lossless, files about 2.7x larger."""
+    preset ultrafast: about 3x faster than x265's default here, still lossless, files about 2.7x
+    larger.  x265 logs errors only (its banner is 25 lines per episode)."""
     from lerobot.configs.video import DepthEncoderConfig
 
-    return DepthEncoderConfig(depth_min=0.05, depth_max=4.0, preset="ultrafast")
+    return DepthEncoderConfig(depth_min=0.05, depth_max=4.0, preset="ultrafast",
+                              extra_options={"x265-params": "lossless=1:log-level=error"})

@@ -55,6 +55,9 @@ def run(args) -> int:
     MATERIALS.get(args.material)
     if args.duration <= 0:
         raise LfdUserError(f"--duration {args.duration}: must be > 0 seconds")
+    from lfd.sim.robots import panda_xml_path
+
+    panda_xml_path()   # steps 4 and 5 need the Panda: say so now, not after recording and building
     out: Path = args.out
     _prepare(out)
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"

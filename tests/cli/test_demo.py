@@ -36,3 +36,10 @@ def test_demo_bad_names_fail_before_writing(tmp_path, capsys):
     out = tmp_path / "d"
     assert main(["demo", "--out", str(out), "--source", "teapot"]) == 2
     assert "unknown container 'teapot'" in capsys.readouterr().err and not out.exists()
+
+
+def test_demo_without_the_robot_model_fails_before_writing(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("MENAGERIE_ROOT", str(tmp_path / "empty"))
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out)]) == 2
+    assert "MENAGERIE_ROOT" in capsys.readouterr().err and not out.exists()

@@ -9,7 +9,9 @@ CPU seconds of the main process (decoding, lerobot and its encoder threads) and 
 processes.  The baseline uses the build's encoder settings (lerobot's codecs, one thread per
 stream).  The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after
 the imports (`lfd dataset build` adds ~5 CPU-s importing lerobot, torch and transformers, partly
-overlapped with the extraction).
+overlapped with the extraction).  The sim demo shows no hand; the "hand:" rows time the same demo
+with the real hand video's frames as its RGB (a hand in every frame: MediaPipe then runs its
+landmark model on every frame and its palm search too, for the second hand).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
+HAND_VIDEO = Path(__file__).resolve().parents[3] / "shared" / "data" / "real" / "hand_video" / "human_hand_video.mp4"
 
 def lerobot_only(demo: Path, out: Path) -> float:
     """Baseline: the same images and depth through LeRobotDataset, no extraction."""
@@ -47,6 +50,28 @@ def lerobot_only(demo: Path, out: Path) -> float:
     return time.perf_counter() - t0
 
 
+def hand_demo(sim_demo: Path, video: Path, out: Path) -> Path:
+    """The sim demo with its RGB replaced by the real hand video's frames (640x480, a hand in
+    every frame): MediaPipe's cost with a hand in view.  Depth and RGB no longer match, so only
+    the timing means anything."""
+    import av
+    import cv2
+
+    from lfd.datasets.sources import iter_video
+
+    shutil.copytree(sim_demo, out, ignore=shutil.ignore_patterns("rgb.mp4"))
+    n = len(list((sim_demo / "depth").glob("*.png")))
+    frames = [cv2.resize(f, (640, 480), interpolation=cv2.INTER_AREA) for _, f in zip(range(n), iter_video(video))]
+    frames += frames[::-1] * (n // max(len(frames), 1))   # a shorter video plays back and forth
+    with av.open(str(out / "rgb.mp4"), "w") as c:
+        st = c.add_stream("h264", rate=30)
+        st.width, st.height, st.pix_fmt = 640, 480, "yuv420p"
+        for f in frames[:n]:
+            c.mux(st.encode(av.VideoFrame.from_ndarray(f, format="rgb24")))
+        c.mux(st.encode())
+    return out
+
+
 def _cpu() -> tuple[float, float]:
     """CPU seconds so far of this process (its threads: lerobot's encoders) and of its reaped
     children (the extraction processes)."""
@@ -57,6 +82,8 @@ def _cpu() -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
+    ap.add_argument("--hand-video", type=Path, default=HAND_VIDEO,
+                    help="also time a demo whose RGB is this video's (a hand in view); '' to skip")
     args = ap.parse_args()
     from lfd.datasets.build import build_dataset
     from lfd.datasets.extract import ExtractOptions
@@ -66,23 +93,26 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
+        runs = {"lerobot alone": ("demo", None), "without hands": ("demo", False), "with hands": ("demo", True)}
+        if args.hand_video and args.hand_video.is_file():
+            hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
+            runs |= {"hand: lerobot alone": ("hand", None), "hand: with hands": ("hand", True)}
         for _ in range(args.runs):
-            for what in ("lerobot alone", "without hands", "with hands"):
+            for what, (demo, hands) in runs.items():
                 c0, t0 = _cpu(), time.perf_counter()
-                if what == "lerobot alone":
-                    lerobot_only(tmp / "demo", tmp / "ds")
+                if hands is None:
+                    lerobot_only(tmp / demo, tmp / "ds")
                 else:
-                    build_dataset([tmp / "demo"], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=what == "with hands"),
-                                  progress=False)
+                    build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False)
                 wall, c1 = time.perf_counter() - t0, _cpu()
                 rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
                 shutil.rmtree(tmp / "ds")
-    base = statistics.median(r[0] for r in rows["lerobot alone"])
     print(f"10 s, 30 fps, 640x480 RGB-D demo; {args.runs} runs; {os.cpu_count()} cores; median [min-max]")
     for what, rs in rows.items():
         walls = [r[0] for r in rs]
         med = statistics.median(walls)
-        print(f"{what:14s}: {med:5.2f} s [{min(walls):.2f}-{max(walls):.2f}] = {10.0 / med:.2f}x real time, "
+        base = statistics.median(r[0] for r in rows["hand: lerobot alone" if what.startswith("hand") else "lerobot alone"])
+        print(f"{what:19s}: {med:5.2f} s [{min(walls):.2f}-{max(walls):.2f}] = {10.0 / med:.2f}x real time, "
               f"{med / base:.2f}x lerobot alone; CPU s: main {statistics.median(r[1] for r in rs):.1f}, "
               f"extraction processes {statistics.median(r[2] for r in rs):.1f}")
 

@@ -37,6 +37,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--hand-search-every", type=int, default=2,
                    help="while no hand is in view, MediaPipe looks on every n-th frame (1 = every frame; "
                         "a hand coming into view is found up to n-1 frames late)")
+    b.add_argument("--max-hands", type=int, default=2, choices=(1, 2),
+                   help="hands to look for; 1 for one-handed demos: with a hand in view MediaPipe then "
+                        "stops searching for a second one each frame (about 2.5x less hand CPU); the "
+                        "feature keeps both slots")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
@@ -60,7 +64,8 @@ def run_build(args) -> int:
     if args.hand_search_every < 1:
         raise LfdUserError(f"--hand-search-every {args.hand_search_every}: must be >= 1 (1 = every frame)")
     opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model,
-                          hand_search_every=args.hand_search_every, min_valid_share=args.min_valid_share)
+                          hand_search_every=args.hand_search_every, max_hands=args.max_hands,
+                          min_valid_share=args.min_valid_share)
     s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
                       resume=args.resume, opts=opts)
     print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames")

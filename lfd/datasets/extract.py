@@ -31,6 +31,7 @@ class ExtractOptions:
     hands: bool = True             # run MediaPipe over the frames
     hand_model: str | None = None  # HandLandmarker .task path (else $LFD_HAND_MODEL / the lfd cache)
     hand_search_every: int = 2     # with no hand in view, MediaPipe looks every n-th frame (HandsConfig)
+    max_hands: int = C.NUM_HANDS   # hands MediaPipe looks for (the feature keeps NUM_HANDS slots)
     prompt: str = "container"      # text prompt passed to the segmenter
     min_valid_share: float = 0.8   # quality gate: share of frames with a valid source cylinder
 
@@ -86,7 +87,7 @@ def _extract_hands(src: Source, opts: ExtractOptions) -> PartResult:
     from lfd.perception.hands import HandsConfig, VideoHandTracker
 
     rows = []
-    with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=C.NUM_HANDS,
+    with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=opts.max_hands,
                                        search_every=opts.hand_search_every), src.fps) as tracker:
         for i, rgb in enumerate(iter_video(src.video)):  # RGB only: no depth decoding
             rows.append(_hands_row(tracker.step(rgb, i, rgb=True)))

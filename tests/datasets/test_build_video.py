@@ -32,6 +32,15 @@ def test_short_video_values_equal_extraction(short_video, tmp_path):
     assert validate_dataset(out) == []
 
 
+def test_max_hands_1_keeps_both_slots_and_fills_the_first(short_video):
+    two = extract_episode(short_video, ExtractOptions()).hands
+    one = extract_episode(short_video, ExtractOptions(max_hands=1)).hands
+    width = len(C.HAND_FIELDS)
+    assert one.shape == two.shape and not one[:, width:].any()          # slot 1: absent, zeros
+    assert one[:, 0].mean() > 0.9
+    np.testing.assert_array_equal(one[:, :width], two[:, :width])   # the one hand tracked alike
+
+
 @pytest.mark.slow
 def test_real_hand_video_and_its_rerun_file(tmp_path):
     import subprocess

@@ -144,19 +144,3 @@ def depth_normals(depth: np.ndarray, K: np.ndarray, step: int = 2, max_jump: flo
         inv *= np.where(cx * c[0] + cy * c[1] + cz * c[2] > 0, -1.0, 1.0)
     n[inside] = np.stack([cx * inv, cy * inv, cz * inv], axis=1)
     return n if at is not None else n.reshape(h, w, 3)
-    z = np.where(valid_depth(depth), depth, np.nan).astype(np.float64)
-    v, u = np.mgrid[offset[0]:offset[0] + h, offset[1]:offset[1] + w]
-    x, y = (u - K[0, 2]) * z / K[0, 0], (v - K[1, 2]) * z / K[1, 1]
-    # central differences along u and v, per coordinate map: (h-2s, w-2s) each
-    du = [c[s:-s, 2 * s:] - c[s:-s, : -2 * s] for c in (x, y, z)]
-    dv = [c[2 * s:, s:-s] - c[: -2 * s, s:-s] for c in (x, y, z)]
-    cx = du[1] * dv[2] - du[2] * dv[1]                 # du x dv, written out: np.cross is slow
-    cy = du[2] * dv[0] - du[0] * dv[2]
-    cz = du[0] * dv[1] - du[1] * dv[0]
-    norm = np.sqrt(cx * cx + cy * cy + cz * cz)
-    bad = (np.maximum(np.abs(du[2]), np.abs(dv[2])) > max_jump) | ~(norm > 0) | np.isnan(z[s:-s, s:-s])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        inv = np.where(bad, np.nan, 1.0 / norm)
-        inv *= np.where(cx * x[s:-s, s:-s] + cy * y[s:-s, s:-s] + cz * z[s:-s, s:-s] > 0, -1.0, 1.0)
-    n[s:-s, s:-s, 0], n[s:-s, s:-s, 1], n[s:-s, s:-s, 2] = cx * inv, cy * inv, cz * inv
-    return n

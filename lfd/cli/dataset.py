@@ -40,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "a hand coming into view is found up to n-1 frames late)")
     b.add_argument("--max-hands", type=int, default=2, choices=(1, 2),
                    help="hands to look for; 1 for one-handed demos: with a hand in view MediaPipe then "
-                        "stops searching for a second one each frame (14 instead of 28 ms a frame here); the "
+                        "stops searching for a second one each frame (13 instead of 25 ms a frame here); the "
                         "feature keeps both slots")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")

@@ -37,8 +37,9 @@ def test_max_hands_1_keeps_both_slots_and_fills_the_first(short_video):
     one = extract_episode(short_video, ExtractOptions(max_hands=1)).hands
     width = len(C.HAND_FIELDS)
     assert one.shape == two.shape and not one[:, width:].any()          # slot 1: absent, zeros
-    assert one[:, 0].mean() > 0.9
-    np.testing.assert_array_equal(one[:, :width], two[:, :width])   # the one hand tracked alike
+    assert one[:, 0].mean() > 0.9 and np.array_equal(one[:, 0], two[:, 0])
+    # the one hand tracked alike (identical here; a px of slack for another CPU's MediaPipe kernels)
+    np.testing.assert_allclose(one[:, 1:width], two[:, 1:width], atol=1.0)
 
 
 @pytest.mark.slow

@@ -57,11 +57,11 @@ def hand_demo(sim_demo: Path, video: Path, out: Path) -> Path:
     import av
     import cv2
 
-    from lfd.datasets.sources import iter_video
+    from lfd.perception.frames import decode_rgb
 
     shutil.copytree(sim_demo, out, ignore=shutil.ignore_patterns("rgb.mp4"))
     n = len(list((sim_demo / "depth").glob("*.png")))
-    frames = [cv2.resize(f, (640, 480), interpolation=cv2.INTER_AREA) for _, f in zip(range(n), iter_video(video))]
+    frames = [cv2.resize(f, (640, 480), interpolation=cv2.INTER_AREA) for _, f in zip(range(n), decode_rgb(video))]
     frames += frames[::-1] * (n // max(len(frames), 1))   # a shorter video plays back and forth
     with av.open(str(out / "rgb.mp4"), "w") as c:
         st = c.add_stream("h264", rate=30)

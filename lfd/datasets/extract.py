@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from lfd import constants as C
-from lfd.datasets.sources import Source, iter_video, open_source
+from lfd.datasets.sources import Source, open_source
 from lfd.fileio import atomic_write
+from lfd.perception.frames import decode_rgb
 
 PARTS = ("containers", "hands")
 
@@ -89,7 +90,7 @@ def _extract_hands(src: Source, opts: ExtractOptions) -> PartResult:
     rows = []
     with VideoHandTracker(HandsConfig(model_path=opts.hand_model, num_hands=opts.max_hands,
                                        search_every=opts.hand_search_every), src.fps) as tracker:
-        for i, rgb in enumerate(iter_video(src.video)):  # RGB only: no depth decoding
+        for i, rgb in enumerate(decode_rgb(src.video)):  # RGB only: no depth decoding
             rows.append(_hands_row(tracker.step(rgb, i, rgb=True)))
     hands = np.stack(rows)
     present = hands[:, [h * len(C.HAND_FIELDS) for h in range(C.NUM_HANDS)]] > 0

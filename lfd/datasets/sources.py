@@ -18,7 +18,7 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.errors import LfdUserError
-from lfd.perception.frames import CameraModel, iter_frames, read_camera, read_meta
+from lfd.perception.frames import CameraModel, decode_rgb, iter_frames, read_camera, read_meta
 
 VIDEO_SUFFIXES = {".mp4", ".mov", ".mkv", ".avi", ".webm", ".m4v"}
 
@@ -42,15 +42,6 @@ def probe_video(path: Path) -> tuple[int, int, int, float]:
     if n == 0:
         raise LfdUserError(f"{path}: video has no frames")
     return n, w, h, fps
-
-
-def iter_video(path: Path) -> Iterator[np.ndarray]:
-    import av
-
-    with av.open(str(path)) as c:
-        c.streams.video[0].thread_count = 1   # see frames.iter_rgb
-        for frame in c.decode(video=0):
-            yield frame.to_ndarray(format="rgb24")
 
 
 @dataclass
@@ -80,7 +71,7 @@ class Source:
             for frame in iter_frames(self.path, self.calibration):
                 yield frame.rgb, frame.depth
         else:
-            for rgb in iter_video(self.video):
+            for rgb in decode_rgb(self.video):
                 yield rgb, None
 
 

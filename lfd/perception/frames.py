@@ -111,12 +111,10 @@ def read_depth(path: Path, camera: CameraModel) -> np.ndarray:
     return depth
 
 
-def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
+def decode_rgb(path: str | Path) -> Iterator[np.ndarray]:
+    """The frames of a video file as (H, W, 3) uint8 RGB."""
     import av
 
-    path = Path(demo_dir) / C.DEMO_RGB
-    if not path.is_file():
-        raise LfdUserError(f"{path}: not found; a demo folder needs rgb.mp4 (H.264)")
     try:
         container = av.open(str(path))
     except av.FFmpegError as exc:
@@ -127,6 +125,13 @@ def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
         container.streams.video[0].thread_count = 1
         for frame in container.decode(video=0):
             yield frame.to_ndarray(format="rgb24")
+
+
+def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
+    path = Path(demo_dir) / C.DEMO_RGB
+    if not path.is_file():
+        raise LfdUserError(f"{path}: not found; a demo folder needs rgb.mp4 (H.264)")
+    yield from decode_rgb(path)
 
 
 def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None

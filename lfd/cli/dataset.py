@@ -30,11 +30,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--out", required=True, type=Path, help="dataset root to create")
     b.add_argument("--repo-id", required=True, help="dataset name, e.g. lfd/pour")
     b.add_argument("--task", default=None, help="task text; None: each demo's meta.json task")
-    b.add_argument("--workers", type=int, default=1, help="episodes extracted at a time, each part (containers, hands) in its own process; "
+    b.add_argument("--workers", type=int, default=1,
+                   help="episodes extracted at a time, each part (containers, hands) in its own process; "
                         "the result does not depend on it")
     b.add_argument("--resume", action="store_true", help="reuse episodes extracted by an interrupted build")
     b.add_argument("--no-hands", action="store_true", help="skip MediaPipe hand keypoints")
-    b.add_argument("--hand-model", default=None, help="HandLandmarker .task file; None: $LFD_HAND_MODEL, else the lfd cache")
+    b.add_argument("--hand-model", default=None,
+                   help="HandLandmarker .task file; None: $LFD_HAND_MODEL, else the lfd cache")
     b.add_argument("--hand-search-every", type=int, default=2,
                    help="while no hand is in view, MediaPipe looks on every n-th frame (1 = every frame; "
                         "a hand coming into view is found up to n-1 frames late)")

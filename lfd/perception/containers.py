@@ -108,9 +108,9 @@ def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg) -> tupl
     f = cfg.fit
     surface = fit_surface_cylinder(points[sub], normals, min_scale=f.min_scale,
                                    max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
-    surface = with_extent_of(surface, points[_subsample(len(points), f.max_points_enclosing)])
-    enclosing = fit_enclosing_cylinder(points[_subsample(len(points), f.max_points_enclosing)],
-                                       axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
+    many = points[_subsample(len(points), f.max_points_enclosing)]
+    surface = with_extent_of(surface, many)
+    enclosing = fit_enclosing_cylinder(many, axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
     return surface, enclosing
 
 

@@ -176,13 +176,16 @@ class _Writer:
                             "hash": episode_hash(ep), **ep.quality})
 
     def finish(self) -> list[dict]:
-        import datasets
-
         self.bar.close()
         self.ds.finalize()
+        return self.report
+
+    def close(self) -> None:
+        """Give HF datasets its progress bars back (after a failed build too)."""
+        import datasets
+
         if self._hf_bars:
             datasets.enable_progress_bars()
-        return self.report
 
 
 def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
@@ -203,12 +206,15 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
             return assemble(src, opts, {p: PartResult.load(f) for p, f in parts.items()})
         return wait
 
+    writer = None
     try:
         writer = _Writer(sources, tmp, plan, progress)
         for src, parts in zip(sources, jobs):
             writer.episode(src, result(src, parts))
         return writer.finish()
     finally:
+        if writer is not None:
+            writer.close()
         if pool is not None:
             pool.shutdown(cancel_futures=True)
 

@@ -6,8 +6,9 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
 Reports the build without and with MediaPipe hands (the build's default), each as wall time (median
 and range over interleaved runs), as a ratio to the lerobot-only baseline of the same runs, and as
 CPU seconds of the main process (decoding, lerobot and its encoder threads) and of the extraction
-processes.  The baseline uses the build's encoder settings (lerobot's codecs, one thread per
-stream).  The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after
+processes.  The baseline uses the build's encoder settings (lerobot's encoders; RGB H.264 unless
+`--video-codec av1`, depth lossless HEVC; one thread per stream); the "lerobot alone, av1" row
+writes the RGB with lerobot's default codec instead, for comparison.  The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after
 the imports (`lfd dataset build` adds ~5 CPU-s importing lerobot, torch and transformers, partly
 overlapped with the extraction).  The sim demo shows no hand; the "hand:" rows time the same demo
 with the real hand video's frames as its RGB (a hand in every frame: MediaPipe then runs its
@@ -27,13 +28,14 @@ from pathlib import Path
 
 HAND_VIDEO = Path(__file__).resolve().parents[3] / "shared" / "data" / "real" / "hand_video" / "human_hand_video.mp4"
 
-def lerobot_only(demo: Path, out: Path) -> float:
-    """Baseline: the same images and depth through LeRobotDataset, no extraction."""
+def lerobot_only(demo: Path, out: Path, video_codec: str = "h264") -> float:
+    """Baseline: the same images and depth through LeRobotDataset, no extraction, with the build's
+    encoder settings."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from lfd import constants as C
     from lfd.datasets.build import ENCODER_THREADS, QUEUE, _wait_for_encoder
-    from lfd.datasets.features import build_features, depth_encoder
+    from lfd.datasets.features import build_features, depth_encoder, rgb_encoder
     from lfd.datasets.sources import open_source
 
     t0 = time.perf_counter()
@@ -41,7 +43,7 @@ def lerobot_only(demo: Path, out: Path) -> float:
     feats = {k: v for k, v in build_features(src.width, src.height, True).items() if k in (C.OBS_IMAGE, C.OBS_DEPTH)}
     ds = LeRobotDataset.create("bench/raw", fps=int(src.fps), features=feats, root=out, use_videos=True,
                                streaming_encoding=True, encoder_queue_maxsize=QUEUE, depth_encoder=depth_encoder(),
-                               encoder_threads=ENCODER_THREADS)   # the build's setting
+                               rgb_encoder=rgb_encoder(video_codec), encoder_threads=ENCODER_THREADS)  # the build's
     for rgb, depth in src.frames():
         _wait_for_encoder(ds, QUEUE - 2)  # lerobot drops frames when its queue is full
         ds.add_frame({C.OBS_IMAGE: rgb, C.OBS_DEPTH: depth[..., None], "task": "pour"})
@@ -82,6 +84,9 @@ def _cpu() -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
+    ap.add_argument("--video-codec", default="h264", choices=("h264", "av1"),
+                    help="the RGB codec of the build and its baseline (the build's default: h264); the "
+                         "'lerobot alone, av1' row always uses av1, lerobot's default")
     ap.add_argument("--hand-video", type=Path, default=HAND_VIDEO,
                     help="also time a demo whose RGB is this video's (a hand in view); '' to skip")
     args = ap.parse_args()
@@ -93,21 +98,24 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
-        runs = {"lerobot alone": ("demo", None), "without hands": ("demo", False), "with hands": ("demo", True)}
+        runs = {"lerobot alone": ("demo", None), "lerobot alone, av1": ("demo", "av1"),
+                "without hands": ("demo", False), "with hands": ("demo", True)}
         if args.hand_video and args.hand_video.is_file():
             hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
             runs |= {"hand: lerobot alone": ("hand", None), "hand: with hands": ("hand", True)}
         for _ in range(args.runs):
             for what, (demo, hands) in runs.items():
                 c0, t0 = _cpu(), time.perf_counter()
-                if hands is None:
-                    lerobot_only(tmp / demo, tmp / "ds")
+                if hands is None or hands == "av1":
+                    lerobot_only(tmp / demo, tmp / "ds", hands or args.video_codec)
                 else:
-                    build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False)
+                    build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False,
+                                  video_codec=args.video_codec)
                 wall, c1 = time.perf_counter() - t0, _cpu()
                 rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
                 shutil.rmtree(tmp / "ds")
-    print(f"10 s, 30 fps, 640x480 RGB-D demo; {args.runs} runs; {os.cpu_count()} cores; median [min-max]")
+    print(f"10 s, 30 fps, 640x480 RGB-D demo; RGB {args.video_codec}; {args.runs} runs; {os.cpu_count()} cores; "
+          "median [min-max]")
     for what, rs in rows.items():
         walls = [r[0] for r in rs]
         med = statistics.median(walls)

@@ -44,6 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="hands to look for; 1 for one-handed demos: with a hand in view MediaPipe then "
                         "stops searching for a second one each frame (13 instead of 25 ms a frame here); the "
                         "feature keeps both slots")
+    b.add_argument("--video-codec", default="h264", choices=("h264", "av1"),
+                   help="the RGB video's codec: h264 (x264 veryfast, CRF 23) encodes with a third of AV1's CPU "
+                        "at the same PSNR here, files up to ~30%% larger; av1 is lerobot's default (SVT-AV1)")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
@@ -70,7 +73,7 @@ def run_build(args) -> int:
                           hand_search_every=args.hand_search_every, max_hands=args.max_hands,
                           min_valid_share=args.min_valid_share)
     s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
-                      resume=args.resume, opts=opts)
+                      resume=args.resume, opts=opts, video_codec=args.video_codec)
     print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames")
     for r in s["report"]:
         flag = "  FLAGGED" if r.get("flagged") else ""

@@ -30,22 +30,22 @@ import numpy as np
 from lfd import constants as C
 from lfd.datasets.calibration import write_dataset_calibration
 from lfd.datasets.extract import EpisodeData, ExtractOptions, PartResult, assemble, episode_parts, extract_part
-from lfd.datasets.features import build_features, depth_encoder
+from lfd.datasets.features import VIDEO_CODECS, build_features, depth_encoder, rgb_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
 
 BUILD_FILE = "meta/lfd_build.json"
 QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
 ENCODER_THREADS = 1
-"""Threads per video encoder.  One: x265 (the depth stream) writes different bytes for different
-thread counts, so a machine's core count or --workers would change the dataset's files; and on
+"""Threads per video encoder.  One: encoders write different bytes for different thread counts
+(x264, x265), so a machine's core count or --workers would change the dataset's files; and on
 2 cores shared with the extraction processes one thread spends less CPU (SVT-AV1 at 2 threads
-and x265's pools cost ~10% more here).  One thread encodes ~110 frames/s per stream here."""
+and x265's pools cost ~10% more here)."""
 
 
-def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions) -> dict:
+def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions, video_codec: str) -> dict:
     return {"repo_id": repo_id, "task": task, "inputs": [str(s.path.resolve()) for s in sources],
-            "options": asdict(opts), "format": 1}
+            "options": asdict(opts), "video_codec": video_codec, "format": 1}
 
 
 def _check_sources(sources: list[Source]) -> None:
@@ -137,10 +137,11 @@ class _Writer:
 
         first = sources[0]
         feats = build_features(first.width, first.height, first.has_depth)
-        os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1: errors only, not its 20-line banner per episode
+        os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1 (--video-codec av1): errors only, not its 20-line banner
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
-                                        depth_encoder=depth_encoder(), encoder_threads=ENCODER_THREADS,
+                                        rgb_encoder=rgb_encoder(plan["video_codec"]), depth_encoder=depth_encoder(),
+                                        encoder_threads=ENCODER_THREADS,
                                         video_backend="pyav")   # what lfd reads with; skips the torchcodec probe
         self.plan, self.report = plan, []
         self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
@@ -221,16 +222,19 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                   workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
-                  progress: bool = True) -> dict:
-    """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json."""
+                  progress: bool = True, video_codec: str = "h264") -> dict:
+    """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json.
+    `video_codec`: the RGB video's, one of `features.VIDEO_CODECS` (see there for the trade)."""
     if not demos:
         raise LfdUserError("no inputs; pass demo folders or videos")
     if workers < 1:
         raise LfdUserError(f"--workers {workers}: must be >= 1")
+    if video_codec not in VIDEO_CODECS:
+        raise LfdUserError(f"--video-codec {video_codec}: choose one of {', '.join(VIDEO_CODECS)}")
     out, opts = Path(out), opts or ExtractOptions()
     sources = [open_source(d) for d in demos]
     _check_sources(sources)
-    plan = _plan(sources, repo_id, task, opts)
+    plan = _plan(sources, repo_id, task, opts, video_codec)
     if _check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
     cache = _cache(out, plan, resume)

@@ -2,7 +2,7 @@
 
 | key | shape | present when | content |
 |---|---|---|---|
-| `observation.images.front` | (H, W, 3) video | always | the RGB camera |
+| `observation.images.front` | (H, W, 3) video | always | the RGB camera (H.264 by default, `--video-codec av1` for lerobot's default AV1) |
 | `observation.depth.front` | (H, W, 1) video, `info.is_depth_map` | demo folders | depth, through lerobot's depth encoder (12-bit log quantisation, HEVC lossless); lerobot reads it back in millimetres |
 | `observation.state` | (18,) | demo folders | source then target cylinder: centre (m, world), axis (unit, world), radius (m), height (m), valid (0/1) |
 | `action` | (6,) | demo folders | source motion from frame t to t+1: displacement (m) and rotation vector (rad), world frame |
@@ -32,11 +32,43 @@ def build_features(width: int, height: int, has_depth: bool) -> dict:
     return feats
 
 
+VIDEO_CODECS = ("h264", "av1")
+"""RGB video codecs for `--video-codec`, both lerobot encoder settings (`RGBEncoderConfig`), GOP 2 as
+lerobot's default (random access for training).  Measured on 300 frames, one encoder thread
+(eval/README.md, "Video codecs"):
+
+- `h264` (default): x264 `veryfast`, CRF 23.  640x480 sim: 0.8 CPU-s, 0.64 MB, PSNR 40.9 dB;
+  1280x720 real hand video: 3.0 CPU-s, 2.98 MB, 43.4 dB.
+- `av1`: lerobot's default, SVT-AV1 preset 12, CRF 30.  Sim: 2.4-2.8 CPU-s, 0.78 MB, 41.7 dB;
+  real: 10.0 CPU-s, 2.32 MB, 43.4 dB.
+
+The same quality for a third of the encoding CPU (the largest single cost of a build, which has
+2 cores for encoding and perception together), at up to ~30% larger files; H.264 also decodes a
+little faster in training.  AV1 for the smallest files where build time does not matter."""
+
+
+def rgb_encoder(codec: str = "h264"):
+    from lerobot.configs.video import RGBEncoderConfig
+
+    if codec == "h264":
+        return RGBEncoderConfig(vcodec="h264", preset="veryfast", crf=23, g=2,
+                                extra_options={"x264-params": "log=0"})   # errors only: not 11 lines of stats
+    if codec == "av1":
+        return RGBEncoderConfig(vcodec="libsvtav1")
+    raise ValueError(f"video codec {codec!r}: choose one of {VIDEO_CODECS}")
+
+
 def depth_encoder():
-    """lerobot's depth encoder (HEVC, lossless x265 on its 12-bit log quantisation) for 0.05-4 m;
-    preset ultrafast: about 3x faster than x265's default here, still lossless, files about 2.7x
-    larger.  x265 logs errors only (its banner is 25 lines per episode)."""
+    """lerobot's depth encoder (HEVC, lossless x265 on its 12-bit log quantisation) for 0.05-4 m.
+
+    - preset ultrafast: about 3x faster than x265's default here, still lossless, files about 2.7x larger;
+    - 16x16 coding tree units (`ctu=16`, x265's default is 64) and no thread pool (which also turns
+      off wavefront rows): 1.9 against 3.1 CPU-s for 300 640x480 frames, files 2% larger, still
+      lossless;
+    - one frame thread and no pool: the bytes do not depend on the machine's cores (x265 writes
+      different bytes with a pool of 1 and of 2 threads);
+    - errors only in the log (x265's banner is 25 lines per episode)."""
     from lerobot.configs.video import DepthEncoderConfig
 
-    return DepthEncoderConfig(depth_min=0.05, depth_max=4.0, preset="ultrafast",
-                              extra_options={"x265-params": "lossless=1:log-level=error"})
+    return DepthEncoderConfig(depth_min=0.05, depth_max=4.0, preset="ultrafast", extra_options={
+        "x265-params": "lossless=1:ctu=16:pools=none:frame-threads=1:log-level=error"})

@@ -68,3 +68,12 @@ def test_out_holds_a_different_dataset(short_video, tmp_path, capsys):
     code, err = _build(capsys, short_video, "--out", out, "--repo-id", "t/b")
     assert code == 2 and "different dataset" in err
     assert sorted(p.relative_to(out) for p in out.rglob("*")) == before
+
+
+def test_unknown_video_codec(sim_demo, tmp_path):
+    from lfd.datasets.build import build_dataset
+    from lfd.errors import LfdUserError
+
+    with pytest.raises(LfdUserError, match="--video-codec vp9: choose one of h264, av1"):
+        build_dataset([sim_demo], tmp_path / "ds", "t/x", video_codec="vp9")
+    _nothing_written(tmp_path / "ds")

@@ -98,6 +98,38 @@ def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path):
     assert h1 == [r["hash"] for r in json.loads((out2 / "meta" / "lfd_build.json").read_text())["report"]]
 
 
+def _psnr(a: np.ndarray, b: np.ndarray) -> float:
+    return float(10 * np.log10(255.0**2 / np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2)))
+
+
+def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
+    """RGB: H.264 by default, AV1 (lerobot's default) on request, both close to the demo's frames
+    and with the same extracted features; depth: lossless on lerobot's 12-bit quantisation."""
+    from lerobot.datasets.depth_utils import dequantize_depth, quantize_depth
+
+    from lfd.datasets.features import depth_encoder
+    from lfd.datasets.sources import open_source
+
+    av1 = tmp_path / "av1"
+    build_dataset(small_demos[:1], av1, "t/pour", opts=NO_HANDS, progress=False, video_codec="av1")
+    src = list(open_source(small_demos[0]).frames())
+    de = depth_encoder()
+    q = dict(depth_min=de.depth_min, depth_max=de.depth_max, shift=de.shift, use_log=de.use_log)
+    for root, codec in ((built[0], "h264"), (av1, "av1")):
+        ds = LeRobotDataset("t/pour", root=root, video_backend="pyav")
+        assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == codec
+        for i in (0, 7, len(src) - 1):
+            item = ds[i]
+            rgb = (item[C.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round()
+            assert _psnr(rgb, src[i][0]) > 35.0, (codec, i)
+            want = dequantize_depth(quantize_depth(src[i][1][..., None], video_backend=None, **q), **q,
+                                    output_tensor=False, output_channel_last=True)
+            np.testing.assert_array_equal(item[C.OBS_DEPTH].numpy()[0], want[..., 0])
+    ep = _col(LeRobotDataset("t/pour", root=av1, video_backend="pyav"), C.OBS_STATE)
+    np.testing.assert_array_equal(ep, _col(LeRobotDataset("t/pour", root=built[0], video_backend="pyav"),
+                                           C.OBS_STATE)[:len(ep)])
+
+
 @pytest.mark.slow
 def test_resume_after_kill_9_equals_uninterrupted(built, small_demos, tmp_path):
     out = tmp_path / "ds"

@@ -4,8 +4,9 @@
     build_dataset(["demos/s0", "demos/s1"], "datasets/pour", repo_id="lfd/pour", workers=2)
 
 Extraction and writing overlap.  Each episode's extraction parts (`containers`: RGB-D perception
--> state and action; `hands`: MediaPipe) run in processes, `--workers N` episodes at a time, and
-cache their arrays in `<ROOT>.lfd-build/` as they finish.  Meanwhile this process decodes the
+-> state and action, its frames observed in two chunks in parallel; `hands`: MediaPipe) run in
+processes, `--workers N` episodes at a time, and cache their arrays in `<ROOT>.lfd-build/` as
+they finish.  Meanwhile this process decodes the
 episode's frames and feeds them to lerobot's own `LeRobotDataset` (create, add_frame,
 save_episode, finalize), whose encoder threads compress the videos; the extracted features are
 filled into lerobot's episode buffer once their parts are done, just before `save_episode`.
@@ -29,7 +30,8 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.datasets.calibration import write_dataset_calibration
-from lfd.datasets.extract import EpisodeData, ExtractOptions, PartResult, assemble, episode_parts, extract_part
+from lfd.datasets.extract import (EpisodeData, ExtractOptions, PartResult, assemble, container_chunks, containers_result,
+                                 episode_parts, extract_part)
 from lfd.datasets.features import VIDEO_CODECS, build_features, depth_encoder, rgb_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
@@ -83,6 +85,44 @@ def _extract_to(args: tuple[Source, str, ExtractOptions, str]) -> str:
     src, dest, opts, part = args
     extract_part(src, opts, part).save(Path(dest))
     return dest
+
+
+def _observe(args: tuple[Source, ExtractOptions, int, int]):
+    from lfd.datasets.containers import observe_containers
+
+    return observe_containers(*args)
+
+
+class _ChunkedContainers:
+    """An episode's containers part observed in chunks, each in a pool process; the chunks are
+    merged (tracking and smoothing, ~10 ms) in this process as soon as the last one is done, and
+    the part is cached at `dest` then, so a resumed build reuses it."""
+
+    def __init__(self, pool, src: Source, opts: ExtractOptions, dest: Path, chunks: int) -> None:
+        import threading
+
+        self._src, self._opts, self._dest = src, opts, dest
+        self._lock, self._left, self._done, self._error = threading.Lock(), chunks, threading.Event(), None
+        self._futures = [pool.submit(_observe, (src, opts, k, chunks)) for k in range(chunks)]
+        for f in self._futures:
+            f.add_done_callback(self._chunk_done)
+
+    def _chunk_done(self, _future) -> None:
+        with self._lock:
+            self._left -= 1
+            if self._left:
+                return
+        try:   # a callback's exception would be logged and lost: keep it for result()
+            containers_result(self._src, self._opts, [f.result() for f in self._futures]).save(self._dest)
+        except BaseException as exc:
+            self._error = exc
+        finally:
+            self._done.set()
+
+    def result(self) -> None:
+        self._done.wait()
+        if self._error is not None:
+            raise self._error
 
 
 def _mp_context():
@@ -190,20 +230,26 @@ class _Writer:
 
 
 def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
-    """Perception runs in processes (each episode's parts, `containers` and `hands`, in parallel;
-    `workers` episodes at a time) while this process decodes the frames once more and lerobot
-    encodes them; each episode is saved, in input order, as soon as its parts are done."""
+    """Perception runs in processes (each episode's parts in parallel, `containers` in
+    `container_chunks` processes and `hands` in one; `workers` episodes at a time) while this
+    process decodes the frames once more and lerobot encodes them; each episode is saved, in
+    input order, as soon as its parts are done."""
     jobs = [{p: _part_file(cache, i, p) for p in episode_parts(s, opts)} for i, s in enumerate(sources)]
-    todo = [(s, str(f), opts, p) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
-    procs = min(len(todo), workers * max(map(len, jobs)))   # `workers` episodes, each part in its own process
+    todo = [(s, p, f) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
+    def n_jobs(s: Source, p: str) -> int:
+        return container_chunks(s) if p == "containers" else 1
+
+    per_episode = max(sum(n_jobs(s, p) for p in parts) for s, parts in zip(sources, jobs))
+    procs = min(sum(n_jobs(s, p) for s, p, _ in todo), workers * per_episode)  # `workers` episodes at a time
     pool = ProcessPoolExecutor(max_workers=procs, mp_context=_mp_context()) if todo else None
-    futures = {job[1]: pool.submit(_extract_to, job) for job in todo}
+    pending = {f: (_ChunkedContainers(pool, s, opts, f, container_chunks(s)) if p == "containers"
+                   else pool.submit(_extract_to, (s, str(f), opts, p))) for s, p, f in todo}
 
     def result(src, parts):
         def wait() -> EpisodeData:
             for f in parts.values():
-                if str(f) in futures:
-                    futures[str(f)].result()  # a worker's error surfaces here
+                if f in pending:
+                    pending[f].result()  # a worker's error surfaces here
             return assemble(src, opts, {p: PartResult.load(f) for p, f in parts.items()})
         return wait
 

@@ -11,52 +11,66 @@ from __future__ import annotations
 import numpy as np
 
 from lfd import constants as C
-from lfd.perception.frames import Frame
 
 
-class ContainerExtractor:
-    def __init__(self, src, opts) -> None:
-        from lfd.perception.pipeline import ContainerPerception
+def chunk_range(n_frames: int, k: int, chunks: int) -> tuple[int, int]:
+    """Frames start..stop-1 of chunk k of `chunks` (consecutive, near-equal)."""
+    return k * n_frames // chunks, (k + 1) * n_frames // chunks
 
-        self._src = src
-        self._perc = ContainerPerception(src.calibration, prompt=opts.prompt, source_dir=src.path)
 
-    def step(self, i: int, rgb: np.ndarray, depth: np.ndarray) -> None:
-        self._perc.step(Frame(i, rgb, depth.copy()))
+def _perception(src, opts):
+    from lfd.perception.pipeline import ContainerPerception
 
-    def finish(self) -> tuple[np.ndarray, np.ndarray, dict]:
-        tracks = self._perc.finish()
-        n = self._src.n_frames
-        state = np.zeros((n, len(C.STATE_NAMES)), np.float32)
-        action = np.zeros((n, len(C.ACTION_NAMES)), np.float32)
-        width = len(C.CYLINDER_FIELDS)
-        quality: dict = {"frame": tracks.frame, "tracks": len(tracks.tracks)}
-        for k, role in enumerate(C.CONTAINER_ROLES):
-            tr = tracks.by_role(role)
-            if tr is None:
-                quality[f"{role}_valid_share"] = 0.0
-                continue
-            traj = tr.trajectory
-            ok = tr.valid & np.all(np.isfinite(traj.centre), axis=1) & np.all(np.isfinite(traj.axis), axis=1)
-            block = np.concatenate([traj.centre, traj.axis, tr.surface.radius[:, None], tr.surface.height[:, None],
-                                    ok[:, None].astype(float)], axis=1)
-            state[:, k * width:(k + 1) * width] = np.where(ok[:, None], block, 0.0)
-            quality[f"{role}_valid_share"] = float(ok.mean())
-            quality[f"{role}_residual_median_m"] = _median(tr.surface.residual[ok])
-            quality[f"{role}_radius_median_m"] = _median(tr.surface.radius[ok])
-            if role == "source":
-                motion = np.concatenate([traj.displacement, traj.rotvec], axis=1)
-                good = ok & np.roll(ok, -1) & np.all(np.isfinite(motion), axis=1)
-                good[-1] = False  # the last frame has no successor
-                action[good] = motion[good]
-                quality["action_valid_share"] = float(good[:-1].mean()) if n > 1 else 0.0
-        reasons = {}
-        for tr in tracks.tracks:
-            for r in tr.reason:
-                if r != "ok":
-                    reasons[r] = reasons.get(r, 0) + 1
-        quality["invalid_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1])[:5])
-        return state, action, quality
+    return ContainerPerception(src.calibration, prompt=opts.prompt, source_dir=src.path)
+
+
+def observe_containers(src, opts, k: int = 0, chunks: int = 1):
+    """Chunk k of `chunks` of the episode's per-frame container perception (`ObservedChunk`):
+    the expensive part, which chunks run in parallel processes."""
+    from lfd.perception.frames import iter_frame_makers
+    from lfd.perception.pipeline import observe_chunk
+
+    start, stop = chunk_range(src.n_frames, k, chunks)
+    return observe_chunk(_perception(src, opts), iter_frame_makers(src.path, src.calibration), start, stop)
+
+
+def container_arrays(src, opts, chunks: list) -> tuple[np.ndarray, np.ndarray, dict]:
+    """State, action and quality from all chunks of an episode, in order (cheap: tracking and
+    smoothing); equal to perceiving the frames in order in one process."""
+    perc = _perception(src, opts)
+    perc.merge(chunks)
+    tracks = perc.finish()
+    n = src.n_frames
+    state = np.zeros((n, len(C.STATE_NAMES)), np.float32)
+    action = np.zeros((n, len(C.ACTION_NAMES)), np.float32)
+    width = len(C.CYLINDER_FIELDS)
+    quality: dict = {"frame": tracks.frame, "tracks": len(tracks.tracks)}
+    for k, role in enumerate(C.CONTAINER_ROLES):
+        tr = tracks.by_role(role)
+        if tr is None:
+            quality[f"{role}_valid_share"] = 0.0
+            continue
+        traj = tr.trajectory
+        ok = tr.valid & np.all(np.isfinite(traj.centre), axis=1) & np.all(np.isfinite(traj.axis), axis=1)
+        block = np.concatenate([traj.centre, traj.axis, tr.surface.radius[:, None], tr.surface.height[:, None],
+                                ok[:, None].astype(float)], axis=1)
+        state[:, k * width:(k + 1) * width] = np.where(ok[:, None], block, 0.0)
+        quality[f"{role}_valid_share"] = float(ok.mean())
+        quality[f"{role}_residual_median_m"] = _median(tr.surface.residual[ok])
+        quality[f"{role}_radius_median_m"] = _median(tr.surface.radius[ok])
+        if role == "source":
+            motion = np.concatenate([traj.displacement, traj.rotvec], axis=1)
+            good = ok & np.roll(ok, -1) & np.all(np.isfinite(motion), axis=1)
+            good[-1] = False  # the last frame has no successor
+            action[good] = motion[good]
+            quality["action_valid_share"] = float(good[:-1].mean()) if n > 1 else 0.0
+    reasons = {}
+    for tr in tracks.tracks:
+        for r in tr.reason:
+            if r != "ok":
+                reasons[r] = reasons.get(r, 0) + 1
+    quality["invalid_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1])[:5])
+    return state, action, quality
 
 
 def _median(x: np.ndarray) -> float | None:

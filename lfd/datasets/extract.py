@@ -2,8 +2,9 @@
 
 Extraction has independent parts, each a pass over the episode's frames: `containers` (RGB-D
 perception -> state and action, demo folders only) and `hands` (MediaPipe -> hand features).  The
-builder runs each part in its own process while its main process encodes the frames, and caches
-each part's result as an .npz so an interrupted build resumes without redoing finished parts.
+builder runs each part in its own processes (the containers part in two, each observing half of
+the frames) while its main process encodes the frames, and caches each part's result as an .npz
+so an interrupted build resumes without redoing finished parts.
 
     from lfd.datasets.extract import ExtractOptions, extract_episode
     ep = extract_episode("demos/seed3", ExtractOptions())
@@ -25,6 +26,8 @@ from lfd.fileio import atomic_write
 from lfd.perception.frames import decode_rgb
 
 PARTS = ("containers", "hands")
+CONTAINER_CHUNKS = 2    # see container_chunks
+MIN_CHUNK_FRAMES = 30
 
 
 @dataclass(frozen=True)
@@ -97,14 +100,25 @@ def _extract_hands(src: Source, opts: ExtractOptions) -> PartResult:
     return PartResult({"hands": hands}, {"hands_found_share": float(present.any(axis=1).mean())})
 
 
-def _extract_containers(src: Source, opts: ExtractOptions) -> PartResult:
-    from lfd.datasets.containers import ContainerExtractor
+def container_chunks(src: Source) -> int:
+    """Processes a build observes an episode's containers in, each a consecutive chunk of its
+    frames (perception is per frame; tracking, in `containers_result`, is not): the containers
+    part costs ~2x the hands part, so two chunks keep both cores busy to the end."""
+    return max(1, min(CONTAINER_CHUNKS, src.n_frames // MIN_CHUNK_FRAMES))
 
-    cont = ContainerExtractor(src, opts)
-    for i, (rgb, depth) in enumerate(src.frames()):
-        cont.step(i, rgb, depth)
-    state, action, quality = cont.finish()
+
+def containers_result(src: Source, opts: ExtractOptions, chunks: list) -> PartResult:
+    """The containers part from all its chunks (`containers.observe_containers`), in order."""
+    from lfd.datasets.containers import container_arrays
+
+    state, action, quality = container_arrays(src, opts, chunks)
     return PartResult({"state": state, "action": action}, quality)
+
+
+def _extract_containers(src: Source, opts: ExtractOptions) -> PartResult:
+    from lfd.datasets.containers import observe_containers
+
+    return containers_result(src, opts, [observe_containers(src, opts)])
 
 
 def extract_part(src: Source, opts: ExtractOptions, part: str) -> PartResult:

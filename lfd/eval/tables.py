@@ -121,7 +121,7 @@ def write_markdown(res: dict, path: Path) -> None:
     mats = list(res["datasets"])
     main = mats[0]
     kind = lambda n: container_spec(n).kind  # noqa: E731
-    lines = [f"# Pour evaluation: one demonstration, simulated Panda", "",
+    lines = ["# Pour evaluation: one demonstration, simulated Panda", "",
              f"Regenerate: `{res['command']}`", "",
              f"N = {res['trials_per_cell']} trials per cell, placement seeds {res['seed']}..{res['seed'] + res['trials_per_cell'] - 1}; "
              f"total CPU {res['cpu_s'] / 60:.1f} min ({len(rows)} trials).", "",

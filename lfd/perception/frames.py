@@ -111,8 +111,8 @@ def read_depth(path: Path, camera: CameraModel) -> np.ndarray:
     return depth
 
 
-def decode_rgb(path: str | Path) -> Iterator[np.ndarray]:
-    """The frames of a video file as (H, W, 3) uint8 RGB."""
+def decode_frames(path: str | Path) -> Iterator:
+    """The decoded frames (`av.VideoFrame`) of a video file, in order, on one thread."""
     import av
 
     try:
@@ -123,31 +123,49 @@ def decode_rgb(path: str | Path) -> Iterator[np.ndarray]:
         # one thread: ~1500 frames/s of 640x480 H.264 here, far ahead of any consumer, and 30%
         # less CPU than FFmpeg's frame threads, CPU that the perception beside it needs
         container.streams.video[0].thread_count = 1
-        for frame in container.decode(video=0):
-            yield frame.to_ndarray(format="rgb24")
+        yield from container.decode(video=0)
 
 
-def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
+def decode_rgb(path: str | Path) -> Iterator[np.ndarray]:
+    """The frames of a video file as (H, W, 3) uint8 RGB."""
+    for frame in decode_frames(path):
+        yield frame.to_ndarray(format="rgb24")
+
+
+def _demo_rgb(demo_dir: str | Path) -> Path:
     path = Path(demo_dir) / C.DEMO_RGB
     if not path.is_file():
         raise LfdUserError(f"{path}: not found; a demo folder needs rgb.mp4 (H.264)")
-    yield from decode_rgb(path)
+    return path
+
+
+def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
+    yield from decode_rgb(_demo_rgb(demo_dir))
 
 
 def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
                 ) -> Iterator[Frame]:
     """RGB-D frames of a demo folder in order; stops at the shorter of video and depth files
     (a length mismatch is an error naming both)."""
+    for make in iter_frame_makers(demo_dir, camera, limit):
+        yield make()
+
+
+def iter_frame_makers(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
+                      ) -> Iterator:
+    """`iter_frames` as callables, one per frame, that make the `Frame`: the video is decoded in
+    order (a video only decodes that way), but a frame's RGB conversion and its depth PNG cost
+    only when it is called, so a consumer of a later part of the demo skips the rest cheaply."""
     camera = camera or read_camera(demo_dir)
     paths = depth_paths(demo_dir)
     n = 0
-    for i, rgb in enumerate(iter_rgb(demo_dir)):
+    for i, vf in enumerate(decode_frames(_demo_rgb(demo_dir))):
         if limit is not None and i >= limit:
             return
         if i >= len(paths):
             raise LfdUserError(f"{Path(demo_dir) / C.DEMO_RGB}: has more frames than "
                                f"{Path(demo_dir) / C.DEMO_DEPTH_DIR} ({len(paths)} PNGs); re-record the demo")
-        yield Frame(i, rgb, read_depth(paths[i], camera))
+        yield lambda i=i, vf=vf: Frame(i, vf.to_ndarray(format="rgb24"), read_depth(paths[i], camera))
         n += 1
     if n < len(paths) and (limit is None or n < limit):
         raise LfdUserError(f"{Path(demo_dir) / C.DEMO_RGB}: has {n} frames but "

@@ -83,6 +83,35 @@ class ContainerTracks:
         return next((t for t in self.tracks if t.role == role), None)
 
 
+@dataclass
+class ObservedChunk:
+    """`observe` over frames start..stop-1 (`observe_chunk`): what `merge` needs."""
+
+    start: int
+    stop: int
+    observations: list[list[ContainerObservation]]
+    frame_reasons: dict[int, str]
+    n_frames: int
+    table: Plane | None
+
+
+def observe_chunk(perc: ContainerPerception, makers, start: int, stop: int) -> ObservedChunk:
+    """Observe frames start..stop-1 of an episode.  `makers`: one callable per frame from frame 0
+    on, making the `Frame` (`frames.iter_frame_makers`); frames before `start` are made only
+    until the table plane is known.  Needs `perc.frame_independent`."""
+    if not perc.frame_independent:
+        raise ValueError("this segmenter or config is not frame independent; observe the frames in order")
+    obs, primed = [], start == 0
+    for i, make in enumerate(makers):
+        if i >= stop:
+            break
+        if i < start:
+            primed = primed or perc.prime(make())
+            continue
+        obs.append(perc.observe(make()))
+    return ObservedChunk(start, start + len(obs), obs, dict(perc.frame_reasons), perc.n_frames, perc.table)
+
+
 def check_frame(frame: Frame) -> str:
     """Why a frame cannot be used as a whole ('' if it can)."""
     if frame.rgb.shape[:2] != frame.depth.shape:
@@ -126,6 +155,29 @@ class ContainerPerception:
 
     def step(self, frame: Frame) -> list[tuple[int, ContainerObservation]]:
         """Observe one frame; returns (track id, observation) pairs."""
+        return self.track(frame.index, self.observe(frame))
+
+    @property
+    def frame_independent(self) -> bool:
+        """Whether `observe` depends on nothing but the frame and the table plane (fitted once, on
+        the first frame where the fit succeeds): then frames can be observed in chunks, each in
+        its own process, with `prime` standing in for the frames before a chunk (`observe_chunk`)."""
+        return (getattr(self.segmenter, "frame_independent", False)
+                and getattr(self.cfg.segmenter.depth, "refit_every", 0) == 0)
+
+    def prime(self, frame: Frame) -> bool:
+        """Fit the table plane on `frame` as `observe` would, without observing it; True once the
+        plane is known (the frames after it then see the plane a sequential run would give them)."""
+        if check_frame(frame):
+            return False
+        try:
+            self.table = self._table(frame)
+        except ValueError:
+            return False
+        return self.table is not None
+
+    def observe(self, frame: Frame) -> list[ContainerObservation]:
+        """The per-frame part of `step` (segmentation, components, fits); no tracking."""
         self.n_frames = max(self.n_frames, frame.index + 1)
         reason = check_frame(frame)
         if reason:
@@ -140,13 +192,24 @@ class ContainerPerception:
         labels = self.segmenter.segment(frame, self.prompt)
         comps = label_components(labels, c.min_area_px, frame.depth, c.depth_edge, c.morph_open_px,
                                  frame.rgb, c.merge_color_distance)
-        obs = [o for o in observe_frame(frame, comps, self.camera, self.cfg, self.table)
-               if np.all(np.isfinite(o.centroid))]
+        return [o for o in observe_frame(frame, comps, self.camera, self.cfg, self.table)
+                if np.all(np.isfinite(o.centroid))]
+
+    def track(self, index: int, obs: list[ContainerObservation]) -> list[tuple[int, ContainerObservation]]:
+        """Assign frame `index`'s observations to tracks (frames in order)."""
         centres = [o.surface.center if o.surface is not None else o.centroid for o in obs]
-        ids = self.tracker.assign(frame.index, centres)
-        pairs = list(zip(ids, obs))
+        pairs = list(zip(self.tracker.assign(index, centres), obs))
         self.observations += pairs
         return pairs
+
+    def merge(self, chunks: list[ObservedChunk]) -> None:
+        """Track the observations of consecutive chunks (`observe_chunk`), as `step` over their frames would."""
+        for ch in chunks:
+            for i, obs in zip(range(ch.start, ch.stop), ch.observations):
+                self.track(i, obs)
+            self.frame_reasons |= ch.frame_reasons
+            self.n_frames = max(self.n_frames, ch.n_frames)
+            self.table = ch.table if ch.table is not None else self.table
 
     def finish(self) -> ContainerTracks:
         T = self.camera.world_from_camera

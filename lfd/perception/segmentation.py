@@ -43,6 +43,10 @@ from lfd.registry import Registry
 
 
 class Segmenter(Protocol):
+    """`segment` gives a frame's labels.  A class attribute `frame_independent = True` says the
+    labels depend on nothing but the frame (and the table plane, for the depth backend), so the
+    dataset builder may segment an episode's frames in chunks in parallel processes."""
+
     def segment(self, frame: Frame, prompt: str) -> np.ndarray: ...
 
 
@@ -83,6 +87,8 @@ def fit_table_plane(depth: np.ndarray, camera: CameraModel, cfg) -> Plane:
 
 @SEGMENTERS.register("depth")
 class DepthSegmenter:
+    frame_independent = True   # given the plane, which is fitted once unless refit_every > 0
+
     def __init__(self, cfg: SegmenterConfig, camera: CameraModel, source_dir: Path | None = None) -> None:
         self.cfg, self.camera = cfg.depth, camera
         self.plane: Plane | None = None
@@ -118,6 +124,8 @@ class DepthSegmenter:
 
 @SEGMENTERS.register("color")
 class ColorSegmenter:
+    frame_independent = True
+
     def __init__(self, cfg: SegmenterConfig, camera: CameraModel | None = None,
                  source_dir: Path | None = None) -> None:
         self.cfg = cfg.color
@@ -141,6 +149,8 @@ class ColorSegmenter:
 
 @SEGMENTERS.register("mask")
 class MaskFileSegmenter:
+    frame_independent = True
+
     def __init__(self, cfg: SegmenterConfig, camera: CameraModel | None = None,
                  source_dir: Path | None = None) -> None:
         if source_dir is None:

@@ -38,7 +38,6 @@ import math
 
 import cv2
 import numpy as np
-from scipy.optimize import minimize
 
 from lfd.geometry.circle import fit_circle_algebraic, min_enclosing_circle
 
@@ -209,6 +208,8 @@ def _max_radial(theta: np.ndarray, XT: np.ndarray) -> float:
 
 def fit_enclosing_cylinder_bfgs(points: np.ndarray) -> Cylinder:
     """The seed's minimal enclosing cylinder (§4.9): theta0 = (PCA axis, centroid), BFGS on r."""
+    from scipy.optimize import minimize   # here: its import costs 0.4 s, and only this reference needs it
+
     mean, XT, vt = check_points(points)   # centred: same optimum, better conditioned differences
     theta0 = np.r_[vt[0], np.zeros(3)]
     res = minimize(_max_radial, theta0, args=(XT,), method="BFGS")

@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from lfd.geometry.rotations import axis_angle
 
@@ -41,6 +40,8 @@ class Tracker:
         live = [t for t in self.tracks if frame - t.last_frame <= self.max_missing]
         ids = [-1] * len(centres)
         if live and centres:
+            from scipy.optimize import linear_sum_assignment   # here: its import costs 0.4 s
+
             C = np.array([[np.linalg.norm(c - t.last_centre) for t in live] for c in centres])
             gate = np.array([self.max_jump * min(frame - t.last_frame, 5) for t in live])
             rows, cols = linear_sum_assignment(np.where(C <= gate, C, 1e6))

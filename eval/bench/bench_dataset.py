@@ -3,16 +3,20 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
 
     MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py
 
-Reports the build without and with MediaPipe hands (the build's default), each as wall time (median
-and range over interleaved runs), as a ratio to the lerobot-only baseline of the same runs, and as
-CPU seconds of the main process (decoding, lerobot and its encoder threads) and of the extraction
-processes.  The baseline uses the build's encoder settings (lerobot's encoders; RGB H.264 unless
-`--video-codec av1`, depth lossless HEVC; one thread per stream); the "lerobot alone, av1" row
-writes the RGB with lerobot's default codec instead, for comparison.  The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after
-the imports (`lfd dataset build` adds ~5 CPU-s importing lerobot, torch and transformers, partly
-overlapped with the extraction).  The sim demo shows no hand; the "hand:" rows time the same demo
-with the real hand video's frames as its RGB (a hand in every frame: MediaPipe then runs its
-landmark model on every frame and its palm search too, for the second hand).
+Reports the build without and with MediaPipe hands (the build's default), each as wall time
+(median and range over interleaved runs), as a ratio to the lerobot-only baseline of the same
+runs, and as CPU seconds of the main process (decoding, lerobot and its encoder threads) and of
+the extraction processes.  The baseline uses the build's encoder settings (lerobot's encoders;
+RGB H.264 unless `--video-codec av1`, depth lossless HEVC; one thread per stream); the "lerobot
+alone, av1" row writes the RGB with lerobot's default codec instead, for comparison.
+
+The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after the
+imports, except in the "CLI" row: it runs `lfd dataset build` as a command, Python's start and
+the imports included (lerobot's alone are ~5 CPU-s: torch, torchvision, transformers), and its
+CPU is all counted under "extraction processes".  The sim demo shows no hand; the "hand:" rows
+time the same demo with the real hand video's frames as its RGB (a hand in every frame:
+MediaPipe then runs its landmark model on every frame and its palm search too, for the second
+hand).
 """
 
 from __future__ import annotations
@@ -22,6 +26,8 @@ import os
 import resource
 import shutil
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -99,14 +105,18 @@ def main() -> None:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
         runs = {"lerobot alone": ("demo", None), "lerobot alone, av1": ("demo", "av1"),
-                "without hands": ("demo", False), "with hands": ("demo", True)}
+                "without hands": ("demo", False), "with hands": ("demo", True), "CLI, with hands": ("demo", "cli")}
         if args.hand_video and args.hand_video.is_file():
             hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
             runs |= {"hand: lerobot alone": ("hand", None), "hand: with hands": ("hand", True)}
         for _ in range(args.runs):
             for what, (demo, hands) in runs.items():
                 c0, t0 = _cpu(), time.perf_counter()
-                if hands is None or hands == "av1":
+                if hands == "cli":   # the whole command: Python start, imports (lerobot's ~5 CPU-s), build
+                    subprocess.run([sys.executable, "-m", "lfd.cli.main", "dataset", "build", str(tmp / demo),
+                                    "--out", str(tmp / "ds"), "--repo-id", "bench/lfd", "--video-codec",
+                                    args.video_codec], check=True, capture_output=True)
+                elif hands is None or hands == "av1":
                     lerobot_only(tmp / demo, tmp / "ds", hands or args.video_codec)
                 else:
                     build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False,

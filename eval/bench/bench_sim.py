@@ -15,8 +15,6 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def main() -> None:
-    import mujoco
-
     from lfd.sim.record import prepare_demo, record_demo, simulate
     from lfd.sim.render import CameraRenderer
     from lfd.sim.scenes import CAMERA_NAME

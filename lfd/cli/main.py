@@ -66,5 +66,17 @@ def main(argv: list[str] | None = None) -> int:
         os._exit(0)
 
 
+def run() -> None:
+    """The `lfd` command: `main`, then a quick exit.  Python's last garbage collection at exit
+    walks every object that torch, lerobot and transformers made (~0.8 s here after a dataset
+    build); `gc.freeze()` moves them out of its reach.  Files are closed and atexit handlers run
+    as always; the memory goes back with the process."""
+    import gc
+
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

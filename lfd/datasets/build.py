@@ -87,6 +87,20 @@ def _extract_to(args: tuple[Source, str, ExtractOptions, str]) -> str:
     return dest
 
 
+CHUNK_NICE = 10
+"""Niceness of the container-chunk processes.  Theirs is the work that splits; the main process
+(decoding, lerobot's encoders) and the hands process are sequential.  On 2 cores the chunks so
+take the CPU the others leave, and the sequential work, the critical path, is not slowed by
+sharing the cores four ways."""
+
+
+def _lower_priority(nice: int) -> None:
+    try:
+        os.nice(nice)
+    except (AttributeError, OSError):   # no os.nice (Windows) or not allowed: run as is
+        pass
+
+
 def _observe(args: tuple[Source, ExtractOptions, int, int]):
     from lfd.datasets.containers import observe_containers
 
@@ -236,14 +250,23 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     input order, as soon as its parts are done."""
     jobs = [{p: _part_file(cache, i, p) for p in episode_parts(s, opts)} for i, s in enumerate(sources)]
     todo = [(s, p, f) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
-    def n_jobs(s: Source, p: str) -> int:
-        return container_chunks(s) if p == "containers" else 1
+    chunked = [(s, f) for s, p, f in todo if p == "containers"]
+    single = [(s, p, f) for s, p, f in todo if p != "containers"]
+    pools = []
 
-    per_episode = max(sum(n_jobs(s, p) for p in parts) for s, parts in zip(sources, jobs))
-    procs = min(sum(n_jobs(s, p) for s, p, _ in todo), workers * per_episode)  # `workers` episodes at a time
-    pool = ProcessPoolExecutor(max_workers=procs, mp_context=_mp_context()) if todo else None
-    pending = {f: (_ChunkedContainers(pool, s, opts, f, container_chunks(s)) if p == "containers"
-                   else pool.submit(_extract_to, (s, str(f), opts, p))) for s, p, f in todo}
+    def pool(n: int, nice: int = 0) -> ProcessPoolExecutor:
+        pools.append(ProcessPoolExecutor(max_workers=n, mp_context=_mp_context(),
+                                         initializer=_lower_priority if nice else None, initargs=(nice,) if nice else ()))
+        return pools[-1]
+
+    pending = {}
+    if chunked:   # `workers` episodes at a time
+        per_episode = max(container_chunks(s) for s, _ in chunked)
+        cpool = pool(min(sum(container_chunks(s) for s, _ in chunked), workers * per_episode), CHUNK_NICE)
+        pending |= {f: _ChunkedContainers(cpool, s, opts, f, container_chunks(s)) for s, f in chunked}
+    if single:
+        spool = pool(min(len(single), workers))
+        pending |= {f: spool.submit(_extract_to, (s, str(f), opts, p)) for s, p, f in single}
 
     def result(src, parts):
         def wait() -> EpisodeData:
@@ -262,8 +285,8 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     finally:
         if writer is not None:
             writer.close()
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+        for p in pools:
+            p.shutdown(cancel_futures=True)
 
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,

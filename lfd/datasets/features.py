@@ -34,17 +34,17 @@ def build_features(width: int, height: int, has_depth: bool) -> dict:
 
 VIDEO_CODECS = ("h264", "av1")
 """RGB video codecs for `--video-codec`, both lerobot encoder settings (`RGBEncoderConfig`), GOP 2 as
-lerobot's default (random access for training).  Measured on 300 frames, one encoder thread
-(eval/README.md, "Video codecs"):
+lerobot's default (random access for training).  300 frames, one encoder thread
+(`eval/bench/bench_codecs.py`, table in eval/README.md):
 
-- `h264` (default): x264 `veryfast`, CRF 23.  640x480 sim: 0.8 CPU-s, 0.64 MB, PSNR 40.9 dB;
-  1280x720 real hand video: 3.0 CPU-s, 2.98 MB, 43.4 dB.
-- `av1`: lerobot's default, SVT-AV1 preset 12, CRF 30.  Sim: 2.4-2.8 CPU-s, 0.78 MB, 41.7 dB;
-  real: 10.0 CPU-s, 2.32 MB, 43.4 dB.
+- `h264` (default): x264 `veryfast`, CRF 23.  640x480 sim: 0.8 CPU-s to encode, 0.64 MB, PSNR
+  40.9 dB; 1280x720 real hand video: 3.0 CPU-s, 2.98 MB, 43.4 dB, 0.8 CPU-s to decode.
+- `av1`: lerobot's default, SVT-AV1 preset 12, CRF 30.  Sim: 2.5 CPU-s, 0.78 MB, 41.7 dB; real:
+  8.6 CPU-s, 2.32 MB, 43.4 dB, 2.5 CPU-s to decode.
 
-The same quality for a third of the encoding CPU (the largest single cost of a build, which has
-2 cores for encoding and perception together), at up to ~30% larger files; H.264 also decodes a
-little faster in training.  AV1 for the smallest files where build time does not matter."""
+About the same fidelity for a third of the encoding CPU (the largest single cost of a build, whose
+2 cores encode and perceive together) and of the decoding CPU (training reads the frames back),
+at files up to ~30% larger.  AV1 for the smallest files, where build time does not matter."""
 
 
 def rgb_encoder(codec: str = "h264"):
@@ -61,10 +61,10 @@ def rgb_encoder(codec: str = "h264"):
 def depth_encoder():
     """lerobot's depth encoder (HEVC, lossless x265 on its 12-bit log quantisation) for 0.05-4 m.
 
-    - preset ultrafast: about 3x faster than x265's default here, still lossless, files about 2.7x larger;
-    - 16x16 coding tree units (`ctu=16`, x265's default is 64) and no thread pool (which also turns
-      off wavefront rows): 1.9 against 3.1 CPU-s for 300 640x480 frames, files 2% larger, still
-      lossless;
+    - preset ultrafast, 16x16 coding tree units (`ctu=16`, x265's default is 64) and no thread
+      pool (which also turns off wavefront rows): 1.8 CPU-s for 300 640x480 frames against 8.4 with
+      lerobot's x265 settings (3.1 with ultrafast alone), files 2.4x larger, still lossless
+      (`eval/bench/bench_codecs.py`);
     - one frame thread and no pool: the bytes do not depend on the machine's cores (x265 writes
       different bytes with a pool of 1 and of 2 threads);
     - errors only in the log (x265's banner is 25 lines per episode)."""

@@ -6,10 +6,10 @@
 Extraction and writing overlap.  Each episode's extraction parts (`containers`: RGB-D perception
 -> state and action, its frames observed in two chunks in parallel; `hands`: MediaPipe) run in
 processes, `--workers N` episodes at a time, and cache their arrays in `<ROOT>.lfd-build/` as
-they finish.  Meanwhile this process decodes the
-episode's frames and feeds them to lerobot's own `LeRobotDataset` (create, add_frame,
-save_episode, finalize), whose encoder threads compress the videos; the extracted features are
-filled into lerobot's episode buffer once their parts are done, just before `save_episode`.
+they finish.  Meanwhile this process decodes the episode's frames and feeds them to lerobot's
+own `LeRobotDataset` (create, add_frame, save_episode, finalize), whose encoder threads compress
+the videos; the extracted features are filled into lerobot's episode buffer once their parts are
+done, just before `save_episode`.
 Episodes are written in input order into `.<ROOT>.partial/`, which is renamed to ROOT only when
 complete: the result does not depend on the number of workers, and `--resume` after an
 interruption (kill -9 included) reuses the cached parts and writes the same dataset as an
@@ -141,9 +141,10 @@ class _ChunkedContainers:
 
 def _mp_context():
     """fork where there is one (Linux): children start at once with the modules already imported,
-    and before lerobot's encoder threads exist (the writer is made after the pool); the threads
-    alive then are the BLAS and OpenMP pools of numpy and torch, which handle a fork.  Elsewhere
-    spawn (callers then need the `if __name__ == "__main__":` guard)."""
+    and before lerobot's encoder threads exist (the writer is made after the pools); the threads
+    alive then are the BLAS and OpenMP pools of numpy and torch, which handle a fork, and the
+    first pool's manager and queue threads when the second forks, whose locks its children
+    never take.  Elsewhere spawn (callers then need the `if __name__ == "__main__":` guard)."""
     import multiprocessing as mp
 
     return mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")

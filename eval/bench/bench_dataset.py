@@ -12,7 +12,7 @@ alone, av1" row writes the RGB with lerobot's default codec instead, for compari
 
 The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after the
 imports, except in the "CLI" row: it runs `lfd dataset build` as a command, Python's start and
-the imports included (lerobot's alone are ~5 CPU-s: torch, torchvision, transformers), and its
+the imports included (lerobot's alone are ~4.5 CPU-s: torch, torchvision, transformers), and its
 CPU is all counted under "extraction processes".  The sim demo shows no hand; the "hand:" rows
 time the same demo with the real hand video's frames as its RGB (a hand in every frame:
 MediaPipe then runs its landmark model on every frame and its palm search too, for the second

@@ -46,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "feature keeps both slots")
     b.add_argument("--video-codec", default="h264", choices=("h264", "av1"),
                    help="the RGB video's codec: h264 (x264 veryfast, CRF 23) encodes with a third of AV1's CPU "
-                        "at the same PSNR here, files up to ~30%% larger; av1 is lerobot's default (SVT-AV1)")
+                        "at about the same PSNR here, files up to ~30%% larger; av1 is lerobot's default (SVT-AV1)")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)

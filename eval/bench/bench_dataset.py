@@ -7,8 +7,8 @@ Reports the build without and with MediaPipe hands (the build's default), each a
 (median and range over interleaved runs), as a ratio to the lerobot-only baseline of the same
 runs, and as CPU seconds of the main process (decoding, lerobot and its encoder threads) and of
 the extraction processes.  The baseline uses the build's encoder settings (lerobot's encoders;
-RGB H.264 unless `--video-codec av1`, depth lossless HEVC; one thread per stream); the "lerobot
-alone, av1" row writes the RGB with lerobot's default codec instead, for comparison.
+RGB AV1 unless `--video-codec h264`, depth lossless HEVC; one thread per stream); the "lerobot
+alone, h264" row writes the RGB with the other codec, for comparison.
 
 The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after the
 imports, except in the "CLI" row: it runs `lfd dataset build` as a command, Python's start and
@@ -34,7 +34,7 @@ from pathlib import Path
 
 HAND_VIDEO = Path(__file__).resolve().parents[3] / "shared" / "data" / "real" / "hand_video" / "human_hand_video.mp4"
 
-def lerobot_only(demo: Path, out: Path, video_codec: str = "h264") -> float:
+def lerobot_only(demo: Path, out: Path, video_codec: str = "av1") -> float:
     """Baseline: the same images and depth through LeRobotDataset, no extraction, with the build's
     encoder settings."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
@@ -90,9 +90,9 @@ def _cpu() -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
-    ap.add_argument("--video-codec", default="h264", choices=("h264", "av1"),
-                    help="the RGB codec of the build and its baseline (the build's default: h264); the "
-                         "'lerobot alone, av1' row always uses av1, lerobot's default")
+    ap.add_argument("--video-codec", default="av1", choices=("av1", "h264"),
+                    help="the RGB codec of the build and its baseline (the build's default: av1); the "
+                         "'lerobot alone, other codec' row writes the other one")
     ap.add_argument("--hand-video", type=Path, default=HAND_VIDEO,
                     help="also time a demo whose RGB is this video's (a hand in view); '' to skip")
     args = ap.parse_args()
@@ -104,7 +104,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
-        runs = {"lerobot alone": ("demo", None), "lerobot alone, av1": ("demo", "av1"),
+        other = "h264" if args.video_codec == "av1" else "av1"
+        runs = {"lerobot alone": ("demo", None), f"lerobot alone, {other}": ("demo", other),
                 "without hands": ("demo", False), "with hands": ("demo", True), "CLI, with hands": ("demo", "cli")}
         if args.hand_video and args.hand_video.is_file():
             hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
@@ -116,7 +117,7 @@ def main() -> None:
                     subprocess.run([sys.executable, "-m", "lfd.cli.main", "dataset", "build", str(tmp / demo),
                                     "--out", str(tmp / "ds"), "--repo-id", "bench/lfd", "--video-codec",
                                     args.video_codec], check=True, capture_output=True)
-                elif hands is None or hands == "av1":
+                elif hands is None or hands == other:
                     lerobot_only(tmp / demo, tmp / "ds", hands or args.video_codec)
                 else:
                     build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False,

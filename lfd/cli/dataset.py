@@ -44,9 +44,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="hands to look for; 1 for one-handed demos: with a hand in view MediaPipe then "
                         "stops searching for a second one each frame (13 instead of 25 ms a frame here); the "
                         "feature keeps both slots")
-    b.add_argument("--video-codec", default="h264", choices=("h264", "av1"),
-                   help="the RGB video's codec: h264 (x264 veryfast, CRF 23) encodes with a third of AV1's CPU "
-                        "at about the same PSNR here, files up to ~30%% larger; av1 is lerobot's default (SVT-AV1)")
+    b.add_argument("--video-codec", default="av1", choices=("av1", "h264"),
+                   help="the RGB video's codec: av1 (lerobot's default, SVT-AV1) or h264 (x264 veryfast, CRF 23: a "
+                        "third of AV1's CPU at about the same PSNR here, files up to ~30%% larger, but its bytes "
+                        "are not always the same from build to build here; see eval/README.md)")
     b.add_argument("--min-valid-share", type=float, default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)

@@ -292,7 +292,7 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                   workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
-                  progress: bool = True, video_codec: str = "h264") -> dict:
+                  progress: bool = True, video_codec: str = "av1") -> dict:
     """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json.
     `video_codec`: the RGB video's, one of `features.VIDEO_CODECS` (see there for the trade)."""
     if not demos:

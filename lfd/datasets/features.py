@@ -2,7 +2,7 @@
 
 | key | shape | present when | content |
 |---|---|---|---|
-| `observation.images.front` | (H, W, 3) video | always | the RGB camera (H.264 by default, `--video-codec av1` for lerobot's default AV1) |
+| `observation.images.front` | (H, W, 3) video | always | the RGB camera (AV1, lerobot's default; H.264 with `--video-codec h264`) |
 | `observation.depth.front` | (H, W, 1) video, `info.is_depth_map` | demo folders | depth, through lerobot's depth encoder (12-bit log quantisation, HEVC lossless); lerobot reads it back in millimetres |
 | `observation.state` | (18,) | demo folders | source then target cylinder: centre (m, world), axis (unit, world), radius (m), height (m), valid (0/1) |
 | `action` | (6,) | demo folders | source motion from frame t to t+1: displacement (m) and rotation vector (rad), world frame |
@@ -32,22 +32,23 @@ def build_features(width: int, height: int, has_depth: bool) -> dict:
     return feats
 
 
-VIDEO_CODECS = ("h264", "av1")
+VIDEO_CODECS = ("av1", "h264")
 """RGB video codecs for `--video-codec`, both lerobot encoder settings (`RGBEncoderConfig`), GOP 2 as
 lerobot's default (random access for training).  300 frames, one encoder thread
 (`eval/bench/bench_codecs.py`, table in eval/README.md):
 
-- `h264` (default): x264 `veryfast`, CRF 23.  640x480 sim: 0.8 CPU-s to encode, 0.64 MB, PSNR
-  40.9 dB; 1280x720 real hand video: 3.0 CPU-s, 2.98 MB, 43.4 dB, 0.8 CPU-s to decode.
-- `av1`: lerobot's default, SVT-AV1 preset 12, CRF 30.  Sim: 2.5 CPU-s, 0.78 MB, 41.7 dB; real:
-  8.6 CPU-s, 2.32 MB, 43.4 dB, 2.5 CPU-s to decode.
+- `av1` (default, lerobot's): SVT-AV1 preset 12, CRF 30.  640x480 sim: 2.5 CPU-s to encode,
+  0.78 MB, PSNR 41.7 dB; 1280x720 real hand video: 8.6 CPU-s, 2.32 MB, 43.4 dB, 2.5 CPU-s to
+  decode.
+- `h264`: x264 `veryfast`, CRF 23.  Sim: 0.8 CPU-s, 0.64 MB, 40.9 dB; real: 3.0 CPU-s, 2.98 MB,
+  43.4 dB, 0.8 CPU-s to decode.  A third of the CPU at about the same fidelity, but not
+  reproducible byte for byte here: in 2 of 6 test-suite runs, two builds of the same demos gave
+  RGB videos whose I-frames at every 10th frame of one episode differed (pixels by up to 38
+  levels), with identical encoder input; the cause is not found (eval/README.md,
+  "Determinism").  For builds where speed matters more than same-bytes reproducibility."""
 
-About the same fidelity for a third of the encoding CPU (the largest single cost of a build, whose
-2 cores encode and perceive together) and of the decoding CPU (training reads the frames back),
-at files up to ~30% larger.  AV1 for the smallest files, where build time does not matter."""
 
-
-def rgb_encoder(codec: str = "h264"):
+def rgb_encoder(codec: str = "av1"):
     from lerobot.configs.video import RGBEncoderConfig
 
     if codec == "h264":

@@ -32,13 +32,6 @@ def _video_hashes(root) -> dict:
     return {p.relative_to(root): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.glob("videos/**/*.mp4"))}
 
 
-def _decoded(path) -> list[np.ndarray]:
-    import av
-
-    with av.open(str(path)) as c:
-        return [f.to_ndarray(format="rgb24") for f in c.decode(video=0)]
-
-
 def _parquet_hash(root) -> str:
     """Hash of the data columns (not file bytes: parquet embeds writer metadata)."""
     ds = LeRobotDataset("t/x", root=root, video_backend="pyav")
@@ -100,19 +93,7 @@ def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path):
     out2 = tmp_path / "w2"
     build_dataset(small_demos, out2, "t/pour", workers=2, opts=NO_HANDS, progress=False)
     assert _parquet_hash(out2) == _parquet_hash(built[0])
-    v1, v2 = _video_hashes(built[0]), _video_hashes(out2)
-    depth = [k for k in v1 if C.OBS_DEPTH in str(k)]
-    assert len(v2) == 2 and depth and all(v1[k] == v2[k] for k in depth)   # lossless depth: byte for byte
-    if v1 != v2:
-        # The RGB video (lossy H.264) came out byte for byte equal in every run here but one, in which
-        # 7 I-frames of the first episode differed by a few bytes (cause not found): then the frames
-        # must still agree to within a few levels, and the run says so.
-        import warnings
-
-        (rgb,) = [k for k in v1 if C.OBS_DEPTH not in str(k)]
-        a, b = _decoded(built[0] / rgb), _decoded(out2 / rgb)
-        assert len(a) == len(b) and max(int(np.abs(x.astype(int) - y).max()) for x, y in zip(a, b)) <= 4
-        warnings.warn(f"{rgb}: RGB video bytes differ between --workers 1 and 2 (frames within 4 levels)")
+    assert len(_video_hashes(out2)) == 2 and _video_hashes(out2) == _video_hashes(built[0])   # byte for byte
     h1 = [r["hash"] for r in built[1]["report"]]
     assert h1 == [r["hash"] for r in json.loads((out2 / "meta" / "lfd_build.json").read_text())["report"]]
 
@@ -122,19 +103,19 @@ def _psnr(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
-    """RGB: H.264 by default, AV1 (lerobot's default) on request, both close to the demo's frames
+    """RGB: AV1 (lerobot's default) by default, H.264 on request, both close to the demo's frames
     and with the same extracted features; depth: lossless on lerobot's 12-bit quantisation."""
     from lerobot.datasets.depth_utils import dequantize_depth, quantize_depth
 
     from lfd.datasets.features import depth_encoder
     from lfd.datasets.sources import open_source
 
-    av1 = tmp_path / "av1"
-    build_dataset(small_demos[:1], av1, "t/pour", opts=NO_HANDS, progress=False, video_codec="av1")
+    h264 = tmp_path / "h264"
+    build_dataset(small_demos[:1], h264, "t/pour", opts=NO_HANDS, progress=False, video_codec="h264")
     src = list(open_source(small_demos[0]).frames())
     de = depth_encoder()
     q = dict(depth_min=de.depth_min, depth_max=de.depth_max, shift=de.shift, use_log=de.use_log)
-    for root, codec in ((built[0], "h264"), (av1, "av1")):
+    for root, codec in ((built[0], "av1"), (h264, "h264")):
         ds = LeRobotDataset("t/pour", root=root, video_backend="pyav")
         assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == codec
         for i in (0, 7, len(src) - 1):
@@ -144,7 +125,7 @@ def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
             want = dequantize_depth(quantize_depth(src[i][1][..., None], video_backend=None, **q), **q,
                                     output_tensor=False, output_channel_last=True)
             np.testing.assert_array_equal(item[C.OBS_DEPTH].numpy()[0], want[..., 0])
-    ep = _col(LeRobotDataset("t/pour", root=av1, video_backend="pyav"), C.OBS_STATE)
+    ep = _col(LeRobotDataset("t/pour", root=h264, video_backend="pyav"), C.OBS_STATE)
     np.testing.assert_array_equal(ep, _col(LeRobotDataset("t/pour", root=built[0], video_backend="pyav"),
                                            C.OBS_STATE)[:len(ep)])
 

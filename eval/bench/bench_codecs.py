@@ -2,7 +2,7 @@
 
     MUJOCO_GL=egl .venv/bin/python eval/bench/bench_codecs.py
 
-RGB: `--video-codec h264` (the default) and `av1` (lerobot's default), on 300 frames of a 640x480
+RGB: `--video-codec av1` (the default, lerobot's) and `h264`, on 300 frames of a 640x480
 sim demo and of the real hand video (1280x720), with the build's encoder options (lerobot's
 `RGBEncoderConfig`, one encoder thread); fidelity as the mean PSNR of the decoded frames
 against the source.  Depth: lerobot's 12-bit log quantisation of the sim demo's depth through

@@ -192,7 +192,7 @@ class _Writer:
 
         first = sources[0]
         feats = build_features(first.width, first.height, first.has_depth)
-        os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1 (--video-codec av1): errors only, not its 20-line banner
+        os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1: errors only, not its 20-line banner per episode
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
                                         rgb_encoder=rgb_encoder(plan["video_codec"]), depth_encoder=depth_encoder(),

@@ -88,9 +88,11 @@ def _cpu() -> tuple[float, float]:
 
 
 def main() -> None:
+    from lfd.datasets.features import VIDEO_CODECS
+
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
-    ap.add_argument("--video-codec", default="av1", choices=("av1", "h264"),
+    ap.add_argument("--video-codec", default=VIDEO_CODECS[0], choices=VIDEO_CODECS,
                     help="the RGB codec of the build and its baseline (the build's default: av1); the "
                          "'lerobot alone, other codec' row writes the other one")
     ap.add_argument("--hand-video", type=Path, default=HAND_VIDEO,
@@ -104,7 +106,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
-        other = "h264" if args.video_codec == "av1" else "av1"
+        (other,) = [c for c in VIDEO_CODECS if c != args.video_codec]
         runs = {"lerobot alone": ("demo", None), f"lerobot alone, {other}": ("demo", other),
                 "without hands": ("demo", False), "with hands": ("demo", True), "CLI, with hands": ("demo", "cli")}
         if args.hand_video and args.hand_video.is_file():

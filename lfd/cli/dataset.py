@@ -12,6 +12,7 @@ import argparse
 import json
 from pathlib import Path
 
+from lfd.datasets.features import VIDEO_CODECS
 from lfd.errors import LfdUserError
 
 
@@ -44,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="hands to look for; 1 for one-handed demos: with a hand in view MediaPipe then "
                         "stops searching for a second one each frame (13 instead of 25 ms a frame here); the "
                         "feature keeps both slots")
-    b.add_argument("--video-codec", default="av1", choices=("av1", "h264"),
+    b.add_argument("--video-codec", default=VIDEO_CODECS[0], choices=VIDEO_CODECS,
                    help="the RGB video's codec: av1 (lerobot's default, SVT-AV1) or h264 (x264 veryfast, CRF 23: a "
                         "third of AV1's CPU at about the same PSNR here, files up to ~30%% larger, but its bytes "
                         "are not always the same from build to build here; see eval/README.md)")

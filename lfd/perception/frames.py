@@ -139,10 +139,6 @@ def _demo_rgb(demo_dir: str | Path) -> Path:
     return path
 
 
-def iter_rgb(demo_dir: str | Path) -> Iterator[np.ndarray]:
-    yield from decode_rgb(_demo_rgb(demo_dir))
-
-
 def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
                 ) -> Iterator[Frame]:
     """RGB-D frames of a demo folder in order; stops at the shorter of video and depth files

@@ -226,7 +226,7 @@ IK_SEEDS = 12   # extra seeded starts for a free move's goal when the current jo
 def _joint_segment(ctl, wp):
     """A free move: IK of the goal from the current joints, else from seeded random joints
     (deterministic), then minimum-jerk interpolation in joint space."""
-    from lfd.policies.pick import min_jerk
+    from lfd.geometry.trajectory import min_jerk
     from lfd.sim.ik import solve_ik
     from lfd.sim.panda import Plan
 
@@ -240,7 +240,7 @@ def _joint_segment(ctl, wp):
             best = (q, e)
         if e < 1e-3:
             break
-    s = min_jerk(wp.steps)[:, None]
+    s = min_jerk(np.arange(1, wp.steps + 1) / wp.steps)[:, None]   # progress in (0, 1]
     return Plan(ctl.q + s * (best[0] - ctl.q), np.full(1, best[1]))
 
 

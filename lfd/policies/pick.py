@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lfd.geometry.trajectory import min_jerk
+
 CROP_MARGIN = 0.15   # lfd augment's crop_margin: the regressors saw crops cut this way
 CROP_SIZE = 128      # lfd augment's crop_size
 
@@ -173,17 +175,11 @@ def top_down_rot(close_dir: np.ndarray) -> np.ndarray:
     return np.stack([np.cross(y, z), y, z], 1)
 
 
-def min_jerk(n: int) -> np.ndarray:
-    """(n,) progress in (0, 1], minimum-jerk profile (zero velocity and acceleration at both ends)."""
-    tau = np.arange(1, n + 1) / n
-    return tau**3 * (10 - 15 * tau + 6 * tau * tau)
-
-
 def segment_poses(pos0: np.ndarray, rot0: np.ndarray, wp: Waypoint) -> list[tuple[np.ndarray, np.ndarray]]:
     """wp.steps TCP poses from (pos0, rot0) to the waypoint: straight line, slerp, minimum jerk."""
     from scipy.spatial.transform import Rotation, Slerp
 
-    s = min_jerk(wp.steps)
+    s = min_jerk(np.arange(1, wp.steps + 1) / wp.steps)   # progress in (0, 1]
     rots = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([rot0, wp.rot])))(s).as_matrix()
     return [(pos0 + si * (wp.pos - pos0), R) for si, R in zip(s, rots)]
 

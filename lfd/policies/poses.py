@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfd.geometry.trajectory import min_jerk
+
 
 @dataclass(frozen=True)
 class Pose:
@@ -24,16 +26,10 @@ class Pose:
         return Pose(self.pos + self.rot @ other.pos, self.rot @ other.rot)
 
 
-def min_jerk(n: int) -> np.ndarray:
-    """(n,) progress 0 -> 1 with the minimum-jerk profile (zero velocity at both ends)."""
-    tau = np.linspace(0.0, 1.0, n)
-    return tau**3 * (10 - 15 * tau + 6 * tau * tau)
-
-
 def interpolate(a: Pose, b: Pose, n: int) -> list[Pose]:
     """n >= 2 poses from a to b, both included: straight line, slerp, minimum-jerk timing."""
     from scipy.spatial.transform import Rotation, Slerp
 
-    s = min_jerk(max(n, 2))
+    s = min_jerk(np.linspace(0.0, 1.0, max(n, 2)))   # progress 0 -> 1, both ends included
     slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([a.rot, b.rot])))
     return [Pose(a.pos + si * (b.pos - a.pos), R) for si, R in zip(s, slerp(s).as_matrix())]

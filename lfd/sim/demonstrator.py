@@ -17,17 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfd.geometry.trajectory import min_jerk
 from lfd.sim.containers import CONTAINERS, MATERIALS, ContainerSpec, container_spec, fits, material_spec
 from lfd.sim.scenes import TABLE_HEIGHT, SceneConfig
 
 # Phase names and their share of the script's duration (sums to 1).
 PHASES = (("rest", 0.05), ("lift", 0.12), ("carry", 0.15), ("tilt", 0.16), ("hold", 0.17),
           ("untilt", 0.10), ("carry_back", 0.12), ("lower", 0.09), ("settle", 0.04))
-
-
-def min_jerk(tau: float) -> float:
-    tau = min(1.0, max(0.0, tau))
-    return tau**3 * (10 - 15 * tau + 6 * tau * tau)
 
 
 def _axis_angle_quat(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -98,6 +94,7 @@ class PourScript:
         up[2] = max(up[2], above_target[2])
         theta_max = math.radians(self.tilt_deg)
         name, tau = self.phase_at(t)
+        tau = min(1.0, max(0.0, tau))   # min_jerk's domain: before t = 0 phase_at gives tau < 0
         s = min_jerk(tau)
         theta = 0.0
         if name == "rest":

@@ -17,19 +17,20 @@ import math
 from pathlib import Path
 
 from lfd.errors import LfdUserError
-from lfd.perception.frames import CameraModel, camera_from_dict
+from lfd.geometry.camera import Camera
+from lfd.perception.frames import camera_from_dict
 
 CALIBRATION_FILE = "meta/lfd_calibration.json"
 
 
-def camera_to_dict(cam: CameraModel) -> dict:
+def camera_to_dict(cam: Camera) -> dict:
     return {"K": cam.K.tolist(), "width": cam.width, "height": cam.height, "fps": cam.fps,
             "depth_scale": cam.depth_scale, "depth_max": None if math.isinf(cam.depth_max) else cam.depth_max,
             "world_from_camera": None if cam.world_from_camera is None else cam.world_from_camera.tolist()}
 
 
-def write_dataset_calibration(root: str | Path, episodes: list[dict[str, CameraModel]]) -> None:
-    """One {camera name: CameraModel} per episode, in episode order."""
+def write_dataset_calibration(root: str | Path, episodes: list[dict[str, Camera]]) -> None:
+    """One {camera name: Camera} per episode, in episode order."""
     path = Path(root) / CALIBRATION_FILE
     path.parent.mkdir(parents=True, exist_ok=True)
     as_json = [{k: camera_to_dict(c) for k, c in cams.items()} for cams in episodes]
@@ -37,7 +38,7 @@ def write_dataset_calibration(root: str | Path, episodes: list[dict[str, CameraM
     path.write_text(json.dumps(doc, indent=1) + "\n")
 
 
-def read_dataset_calibration(root: str | Path, episode: int | None = None) -> dict[str, CameraModel]:
+def read_dataset_calibration(root: str | Path, episode: int | None = None) -> dict[str, Camera]:
     path = Path(root) / CALIBRATION_FILE
     if not path.is_file():
         raise LfdUserError(f"{path}: no calibration in this dataset; build it with `lfd dataset build`")

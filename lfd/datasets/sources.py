@@ -18,7 +18,8 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.errors import LfdUserError
-from lfd.perception.frames import CameraModel, decode_rgb, iter_frames, read_camera, read_meta
+from lfd.geometry.camera import Camera
+from lfd.perception.frames import decode_rgb, iter_frames, read_camera, read_meta
 
 VIDEO_SUFFIXES = {".mp4", ".mov", ".mkv", ".avi", ".webm", ".m4v"}
 
@@ -54,7 +55,7 @@ class Source:
     width: int
     height: int
     fps: float
-    calibration: CameraModel | None
+    calibration: Camera | None
     task: str | None
 
     @property

@@ -10,11 +10,48 @@ invalid.  Back-projection inverts eq. (4.1): x = (u - cx) z / fx, y = (v - cy) z
     depth = np.full((480, 640), 0.8, np.float32)
     pts, (v, u) = backproject(depth, K)             # (N, 3) camera frame, metres
     world = transform_points(np.eye(4), pts)         # (N, 3) world frame
+
+`Camera` is lfd's one camera type: a demo's camera.json, a dataset's calibration, what the sim's
+calibration estimated and what an environment hands a policy are all `Camera`s.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
+
+from lfd.constants import DEFAULT_DEPTH_SCALE
+
+
+@dataclass(frozen=True, eq=False)
+class Camera:
+    """A pinhole camera: OpenCV intrinsics and distortion, image size, and its pose in the world.
+
+    `world_from_camera` (4x4, OpenCV camera frame) is None where the extrinsics are unknown.
+    `depth_scale` (metres per raw depth unit) matters only for depth stored as integers.
+    """
+    K: np.ndarray                          # (3, 3), pixel centres at integers
+    width: int
+    height: int
+    fps: float = 30.0
+    depth_scale: float = DEFAULT_DEPTH_SCALE
+    world_from_camera: np.ndarray | None = None
+    depth_max: float = np.inf              # metres; farther depth is invalid
+    dist: np.ndarray = field(default_factory=lambda: np.zeros(5))   # (5,) OpenCV k1 k2 p1 p2 k3
+
+    @property
+    def up_in_camera(self) -> np.ndarray | None:
+        """World +z (up) expressed in the camera frame, if the extrinsics are known."""
+        if self.world_from_camera is None:
+            return None
+        return self.world_from_camera[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+
+    def project_px(self, points: np.ndarray) -> np.ndarray:
+        """World points (N, 3) -> continuous pixels (N, 2), corner origin (OpenCV centre + 0.5),
+        ignoring distortion."""
+        T = np.linalg.inv(self.world_from_camera)
+        return project(self.K, transform_points(T, points)) + 0.5
 
 
 def check_intrinsics(K: np.ndarray) -> np.ndarray:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from lfd.geometry.camera import backproject, depth_normals, transform_points
+from lfd.geometry.camera import Camera, backproject, depth_normals, transform_points
 from lfd.geometry.cylinder import (
     Cylinder,
     DegeneratePointsError,
@@ -36,7 +36,7 @@ from lfd.geometry.cylinder import (
 from lfd.geometry.plane import Plane
 from lfd.perception.components import Component, lab_chroma
 from lfd.perception.config import PerceptionConfig
-from lfd.perception.frames import CameraModel, Frame
+from lfd.perception.frames import Frame
 
 
 @dataclass
@@ -114,7 +114,7 @@ def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg) -> tupl
     return surface, enclosing
 
 
-def observe_component(frame: Frame, comp: Component, camera: CameraModel, cfg: PerceptionConfig,
+def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: PerceptionConfig,
                       table: Plane | None) -> ContainerObservation | None:
     """The observation of one component, or None when it is too small to be a container."""
     H, W = frame.depth.shape
@@ -158,7 +158,7 @@ def observe_component(frame: Frame, comp: Component, camera: CameraModel, cfg: P
     return obs
 
 
-def observe_frame(frame: Frame, components: list[Component], camera: CameraModel, cfg: PerceptionConfig,
+def observe_frame(frame: Frame, components: list[Component], camera: Camera, cfg: PerceptionConfig,
                   table: Plane | None) -> list[ContainerObservation]:
     out = []
     for comp in components:

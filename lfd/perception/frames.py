@@ -21,25 +21,7 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.errors import LfdUserError
-from lfd.geometry.camera import check_intrinsics, check_rigid
-
-
-@dataclass(frozen=True)
-class CameraModel:
-    K: np.ndarray                         # (3, 3) OpenCV intrinsics, pixel centres at integers
-    width: int
-    height: int
-    fps: float
-    depth_scale: float                    # metres per depth unit
-    world_from_camera: np.ndarray | None  # (4, 4), camera frame in OpenCV convention; None: unknown
-    depth_max: float = np.inf             # metres; farther depth is invalid
-
-    @property
-    def up_in_camera(self) -> np.ndarray | None:
-        """World +z (up) expressed in the camera frame, if the extrinsics are known."""
-        if self.world_from_camera is None:
-            return None
-        return self.world_from_camera[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+from lfd.geometry.camera import Camera, check_intrinsics, check_rigid
 
 
 @dataclass
@@ -49,7 +31,7 @@ class Frame:
     depth: np.ndarray   # (H, W) float32 metres, 0 = invalid
 
 
-def camera_from_dict(d: dict, where: str = "camera") -> CameraModel:
+def camera_from_dict(d: dict, where: str = "camera") -> Camera:
     try:
         K = check_intrinsics(np.asarray(d["K"], dtype=np.float64))
         width, height, fps = int(d["width"]), int(d["height"]), float(d["fps"])
@@ -63,10 +45,10 @@ def camera_from_dict(d: dict, where: str = "camera") -> CameraModel:
         raise LfdUserError(f"{where}: {exc}; see datasets/README.md for camera.json") from None
     if width <= 0 or height <= 0 or fps <= 0 or scale <= 0:
         raise LfdUserError(f"{where}: width, height, fps and depth_scale must be positive")
-    return CameraModel(K, width, height, fps, scale, T, depth_max)
+    return Camera(K, width, height, fps, scale, T, depth_max)
 
 
-def read_camera(demo_dir: str | Path) -> CameraModel:
+def read_camera(demo_dir: str | Path) -> Camera:
     path = Path(demo_dir) / C.DEMO_CAMERA
     if not path.is_file():
         raise LfdUserError(f"{path}: not found; a demo folder needs camera.json (see datasets/README.md)")
@@ -97,7 +79,7 @@ def depth_paths(demo_dir: str | Path) -> list[Path]:
     return paths
 
 
-def read_depth(path: Path, camera: CameraModel) -> np.ndarray:
+def read_depth(path: Path, camera: Camera) -> np.ndarray:
     import cv2
 
     raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
@@ -139,7 +121,7 @@ def _demo_rgb(demo_dir: str | Path) -> Path:
     return path
 
 
-def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
+def iter_frames(demo_dir: str | Path, camera: Camera | None = None, limit: int | None = None
                 ) -> Iterator[Frame]:
     """RGB-D frames of a demo folder in order; stops at the shorter of video and depth files
     (a length mismatch is an error naming both)."""
@@ -147,7 +129,7 @@ def iter_frames(demo_dir: str | Path, camera: CameraModel | None = None, limit: 
         yield make()
 
 
-def iter_frame_makers(demo_dir: str | Path, camera: CameraModel | None = None, limit: int | None = None
+def iter_frame_makers(demo_dir: str | Path, camera: Camera | None = None, limit: int | None = None
                       ) -> Iterator:
     """`iter_frames` as callables, one per frame, that make the `Frame`: the video is decoded in
     order (a video only decodes that way), but a frame's RGB conversion and its depth PNG cost

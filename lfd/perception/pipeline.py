@@ -27,7 +27,8 @@ from lfd.geometry.rotations import orient_axes
 from lfd.perception.components import label_components
 from lfd.perception.config import PerceptionConfig
 from lfd.perception.containers import ContainerObservation, observe_frame
-from lfd.perception.frames import CameraModel, Frame
+from lfd.geometry.camera import Camera
+from lfd.perception.frames import Frame
 from lfd.perception.segmentation import SEGMENTERS, fit_table_plane
 from lfd.perception.tracking import Tracker, assign_roles, motion_score
 from lfd.perception.trajectories import UP, Trajectory, trajectory
@@ -130,7 +131,7 @@ def _plane_to(T: np.ndarray | None, plane: Plane | None) -> Plane | None:
 
 
 class ContainerPerception:
-    def __init__(self, camera: CameraModel, cfg: PerceptionConfig | None = None,
+    def __init__(self, camera: Camera, cfg: PerceptionConfig | None = None,
                  prompt: str | None = None, source_dir: str | Path | None = None) -> None:
         self.camera, self.cfg = camera, cfg or PerceptionConfig()
         self.prompt = prompt or self.cfg.prompt

@@ -14,7 +14,7 @@ Backends (`SEGMENTERS`, each built as `SEGMENTERS.get(name)(config, camera, sour
 
 Plugging in a learned, text-prompted segmenter (the thesis used CLIP-DINOiser, seed §6.1, whose
 weights cannot be fetched here, so no such backend ships): write a class with
-`__init__(self, cfg: SegmenterConfig, camera: CameraModel, source_dir: Path | None)` and
+`__init__(self, cfg: SegmenterConfig, camera: Camera, source_dir: Path | None)` and
 `segment(self, frame: Frame, prompt: str) -> np.ndarray` (integer labels as above), load its
 weights lazily in `__init__` (raise LfdUserError naming the `pip install` if missing), and
 register it: `SEGMENTERS.register("clip_dinoiser")(ClipDinoiserSegmenter)`.  Or run it offline
@@ -35,10 +35,10 @@ import cv2
 import numpy as np
 
 from lfd.errors import LfdUserError
-from lfd.geometry.camera import pixel_rays, valid_depth
+from lfd.geometry.camera import Camera, pixel_rays, valid_depth
 from lfd.geometry.plane import Plane, ransac_plane
 from lfd.perception.config import SegmenterConfig
-from lfd.perception.frames import CameraModel, Frame
+from lfd.perception.frames import Frame
 from lfd.registry import Registry
 
 
@@ -53,7 +53,7 @@ class Segmenter(Protocol):
 SEGMENTERS: Registry[type] = Registry("segmenter")
 
 
-def fit_table_plane(depth: np.ndarray, camera: CameraModel, cfg) -> Plane:
+def fit_table_plane(depth: np.ndarray, camera: Camera, cfg) -> Plane:
     """RANSAC plane of the supporting surface, normal pointing up (towards the camera side).
 
     Among near-horizontal planes (within `max_plane_tilt_deg` of world up, or of camera -y when
@@ -89,7 +89,7 @@ def fit_table_plane(depth: np.ndarray, camera: CameraModel, cfg) -> Plane:
 class DepthSegmenter:
     frame_independent = True   # given the plane, which is fitted once unless refit_every > 0
 
-    def __init__(self, cfg: SegmenterConfig, camera: CameraModel, source_dir: Path | None = None) -> None:
+    def __init__(self, cfg: SegmenterConfig, camera: Camera, source_dir: Path | None = None) -> None:
         self.cfg, self.camera = cfg.depth, camera
         self.plane: Plane | None = None
         self._fitted_at = -1
@@ -126,7 +126,7 @@ class DepthSegmenter:
 class ColorSegmenter:
     frame_independent = True
 
-    def __init__(self, cfg: SegmenterConfig, camera: CameraModel | None = None,
+    def __init__(self, cfg: SegmenterConfig, camera: Camera | None = None,
                  source_dir: Path | None = None) -> None:
         self.cfg = cfg.color
 
@@ -151,7 +151,7 @@ class ColorSegmenter:
 class MaskFileSegmenter:
     frame_independent = True
 
-    def __init__(self, cfg: SegmenterConfig, camera: CameraModel | None = None,
+    def __init__(self, cfg: SegmenterConfig, camera: Camera | None = None,
                  source_dir: Path | None = None) -> None:
         if source_dir is None:
             raise LfdUserError("mask segmenter: needs the demo folder that holds the masks")

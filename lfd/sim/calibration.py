@@ -184,10 +184,18 @@ class CameraCalibration:
     rms_px: float               # intrinsics reprojection RMS
     views: tuple[int, int]      # (intrinsic views used, hand-eye views used)
 
+    @property
     def world_from_camera(self) -> np.ndarray:
         T = np.eye(4)
         T[:3, 3] = ROBOT_BASE  # the robot's base pose on the table is known to its user
         return T @ self.base_from_camera
+
+    def camera(self, width: int, height: int, fps: float = 30.0):
+        """The estimate as a `lfd.geometry.camera.Camera` (what a policy is given)."""
+        from lfd.geometry.camera import Camera
+
+        return Camera(self.K, int(width), int(height), float(fps), world_from_camera=self.world_from_camera,
+                      dist=self.dist)
 
     def to_json(self) -> dict:
         return {"K": self.K.tolist(), "dist": self.dist.tolist(), "base_from_camera": self.base_from_camera.tolist(),

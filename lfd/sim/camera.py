@@ -56,6 +56,14 @@ class CameraConfig:
         T[:3, 3] = pos
         return T
 
+    def camera(self):
+        """The true camera as a `lfd.geometry.camera.Camera` (the sim's truth: demo folders and
+        tests; a policy gets an estimated one)."""
+        from lfd.geometry.camera import Camera
+
+        return Camera(self.K, int(self.width), int(self.height), float(self.fps),
+                      world_from_camera=self.world_from_camera, depth_max=self.depth_max)
+
     def mjcf(self, name: str) -> str:
         """MuJoCo camera element: MuJoCo cameras look along -z with +y up (OpenGL)."""
         R = self.world_from_camera[:3, :3]

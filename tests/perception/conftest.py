@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfd.perception.frames import CameraModel, Frame
+from lfd.geometry.camera import Camera
+from lfd.perception.frames import Frame
 
 TABLE_Z = 0.75
 
@@ -51,7 +52,7 @@ class Scene:
 
 
 def look_at_camera(position=(0.5, -0.62, 1.2), lookat=(0.5, 0.0, 0.8), width=640, height=480,
-                   fovy_deg=50.0) -> CameraModel:
+                   fovy_deg=50.0) -> Camera:
     """Pinhole camera in OpenCV convention (as lfd.sim.camera builds it)."""
     pos, fwd = np.asarray(position, float), np.asarray(lookat, float) - np.asarray(position, float)
     fwd /= np.linalg.norm(fwd)
@@ -62,7 +63,7 @@ def look_at_camera(position=(0.5, -0.62, 1.2), lookat=(0.5, 0.0, 0.8), width=640
     T[:3, :3], T[:3, 3] = np.stack([right, down, fwd], axis=1), pos
     f = 0.5 * height / np.tan(np.radians(fovy_deg) / 2)
     K = np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1.0]])
-    return CameraModel(K, width, height, 30.0, 1e-4, T, 3.0)
+    return Camera(K, width, height, 30.0, 1e-4, T, 3.0)
 
 
 def _hit_cylinder(o, d, c: Cyl):
@@ -96,7 +97,7 @@ def _hit_ball(o, d, ball: Ball):
     return np.where(t > 0, t, np.inf)
 
 
-def render(scene: Scene, cam: CameraModel, table_rgb=(150, 150, 150)) -> Frame:
+def render(scene: Scene, cam: Camera, table_rgb=(150, 150, 150)) -> Frame:
     """Exact RGB-D of the scene: depth is z in the camera frame (metres), 0 where nothing is hit
     (beyond the table, which spans |x - 0.5| < 0.6, |y| < 0.6); flat colours, no shading."""
     v, u = np.mgrid[0:cam.height, 0:cam.width]
@@ -120,11 +121,11 @@ def render(scene: Scene, cam: CameraModel, table_rgb=(150, 150, 150)) -> Frame:
 
 
 @pytest.fixture(scope="session")
-def camera() -> CameraModel:
+def camera() -> Camera:
     return look_at_camera()
 
 
-def write_demo(folder: Path, frames: list[Frame], cam: CameraModel) -> Path:
+def write_demo(folder: Path, frames: list[Frame], cam: Camera) -> Path:
     """A demo folder (datasets/README.md format) from frames: rgb.mp4, depth PNGs, camera.json."""
     import av
     import cv2

@@ -13,7 +13,8 @@ from lfd.geometry.rotations import axis_angle
 from lfd.perception.components import label_components
 from lfd.perception.config import PerceptionConfig
 from lfd.perception.containers import observe_component
-from lfd.perception.frames import CameraModel, Frame
+from lfd.geometry.camera import Camera
+from lfd.perception.frames import Frame
 from lfd.perception.segmentation import SEGMENTERS
 
 from tests.conftest import real_data
@@ -34,7 +35,7 @@ def mug(index: int):
     root = real_data("tum_desk_rgbd") / "rgbd_pair"
     depth = cv2.imread(str(root / f"{index}_depth.png"), cv2.IMREAD_UNCHANGED).astype(np.float32) / 5000.0
     rgb = np.ascontiguousarray(cv2.imread(str(root / f"{index}.png"))[:, :, ::-1])
-    cam = CameraModel(K, 640, 480, 30.0, 1 / 5000.0, None)
+    cam = Camera(K, 640, 480, 30.0, 1 / 5000.0, None)
     cfg = kinect_config()
     frame = Frame(0, rgb, depth)
     seg = SEGMENTERS.get("depth")(cfg.segmenter, cam, None)

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd.geometry.camera import backproject
-from lfd.perception.frames import CameraModel, Frame
+from lfd.geometry.camera import Camera, backproject
+from lfd.perception.frames import Frame
 from lfd.policies.poses import Pose, interpolate
 
 # Plan timing (seconds) and geometry (metres): why each value is what it is.
@@ -56,7 +56,7 @@ class DemoRef:
     displacement: np.ndarray     # (T, 3) action translation, m
     rotvec: np.ndarray           # (T, 3) action rotation vector, rad
     fps: float
-    camera: CameraModel
+    camera: Camera
     first_rgb: np.ndarray        # (H, W, 3) uint8, for retrieval (baseline)
     name: str = ""
     source_path: np.ndarray | None = None   # (T, 3) perceived source centres, NaN where invalid
@@ -103,7 +103,7 @@ def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     return float(np.percentile(radial[near], 98))
 
 
-def observe(rgb: np.ndarray, depth: np.ndarray, camera: CameraModel, cfg=None) -> list[Cyl]:
+def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> list[Cyl]:
     """Container cylinders of one live RGB-D frame (perception's surface fit, world frame)."""
     from lfd.perception.pipeline import ContainerPerception
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from lfd.geometry.crop import CROP_MARGIN, CROP_SIZE
+
 IMAGE_FORMATS = ("jpg", "png")
 
 
@@ -59,8 +61,8 @@ class AugmentConfig:
     image_format: str = "jpg"
     jpeg_quality: int = 95
     png_compression: int = 1                         # 0-9; low is fast (the speed target is 100 images/s)
-    crop_size: int = 128                             # crops are crop_size x crop_size
-    crop_margin: float = 0.15                        # added on each side, as a fraction of the box's long side
+    crop_size: int = CROP_SIZE                       # crops are crop_size x crop_size
+    crop_margin: float = CROP_MARGIN                 # added on each side, as a fraction of the box's long side
     subtract: SubtractConfig = field(default_factory=SubtractConfig)
 
     def __post_init__(self) -> None:

@@ -27,6 +27,7 @@ from lfd.augment import writers as W
 from lfd.augment.config import AugmentConfig
 from lfd.augment.registration import PreparedObjects, Registration, load_registration, prepare_objects
 from lfd.errors import LfdUserError
+from lfd.geometry.crop import crop_window, square_crop, to_crop
 
 SPLIT_CODE = {"train": 0, "test": 1}
 CHUNK = 50          # images per task handed to a worker
@@ -92,10 +93,10 @@ def render_one(prep: PreparedObjects, cfg: AugmentConfig, seed: int, split: str,
         g = tips_to_grasp(inst.tips[0], inst.tips[1])
         grasps.append([stem, inst.name, str(inst.class_id), *map(W.px, g[:3]), W.rad(g[3]),
                        *map(W.px, inst.tips.ravel()), *map(str, inst.box)])
-        win = W.crop_window(inst.box, cfg.crop_margin)
+        win = crop_window(inst.box, cfg.crop_margin)
         crop_file = f"{stem}.{cfg.image_format}"
-        (root / "crops" / split / inst.name / crop_file).write_bytes(_encode(W.square_crop(rgb, win, cfg.crop_size), cfg, prep.bgr))
-        ct = W.to_crop(inst.tips, win, cfg.crop_size)
+        (root / "crops" / split / inst.name / crop_file).write_bytes(_encode(square_crop(rgb, win, cfg.crop_size), cfg, prep.bgr))
+        ct = to_crop(inst.tips, win, cfg.crop_size)
         gc = tips_to_grasp(ct[0], ct[1])
         crops.append((inst.name, [crop_file, stem, *map(W.px, gc[:3]), W.rad(gc[3]), *map(str, win)]))
     (root / "labels" / split / f"{stem}.txt").write_text("".join(line + "\n" for line in yolo))

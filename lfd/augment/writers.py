@@ -1,16 +1,13 @@
 """Label formats of an augmented set (the folder layout is in lfd/augment/__init__.py).
 
-    from lfd.augment.writers import yolo_line, square_crop
+    from lfd.augment.writers import yolo_line
     yolo_line(2, (100, 50, 160, 80), 640, 480)   # '2 0.203125 0.135417 0.093750 0.062500'
 
-All pixel values are continuous coordinates with the origin at the image's top-left corner.
+All pixel values are continuous coordinates with the origin at the image's top-left corner.  Crops
+are cut by lfd.geometry.crop.
 """
 
 from __future__ import annotations
-
-import math
-
-import numpy as np
 
 GRASP_COLUMNS = ("image", "object", "class", "X", "Y", "M", "A", "thumb_x", "thumb_y", "index_x", "index_y",
                  "box_x0", "box_y0", "box_x1", "box_y1")
@@ -30,36 +27,6 @@ def yolo_line(class_id: int, box: tuple[int, int, int, int], width: int, height:
     x0, y0, x1, y1 = box
     return (f"{class_id} {(x0 + x1) / 2 / width:.6f} {(y0 + y1) / 2 / height:.6f} "
             f"{(x1 - x0) / width:.6f} {(y1 - y0) / height:.6f}")
-
-
-def crop_window(box: tuple[int, int, int, int], margin: float) -> tuple[int, int, int]:
-    """x0, y0, side (px) of the square a detector would cut: the box's long side plus `margin` on
-    each side, centred on the box.  A square keeps the aspect ratio, so the grasp angle A means the
-    same in the crop as in the image."""
-    x0, y0, x1, y1 = box
-    side = int(math.ceil(max(x1 - x0, y1 - y0) * (1 + 2 * margin)))
-    return int(math.floor((x0 + x1 - side) / 2 + 0.5)), int(math.floor((y0 + y1 - side) / 2 + 0.5)), side
-
-
-def square_crop(rgb: np.ndarray, window: tuple[int, int, int], size: int) -> np.ndarray:
-    """The window (zero-padded where it leaves the image) resized to size x size.
-
-    cv2.resize maps pixel areas, so crop px = (image px - (x0, y0)) * size / side exactly.
-    """
-    import cv2
-
-    ox, oy, side = window
-    h, w = rgb.shape[:2]
-    patch = np.zeros((side, side, 3), np.uint8)
-    sx0, sy0, sx1, sy1 = max(ox, 0), max(oy, 0), min(ox + side, w), min(oy + side, h)
-    patch[sy0 - oy:sy1 - oy, sx0 - ox:sx1 - ox] = rgb[sy0:sy1, sx0:sx1]
-    interp = cv2.INTER_AREA if side > size else cv2.INTER_LINEAR
-    return cv2.resize(patch, (size, size), interpolation=interp)
-
-
-def to_crop(points: np.ndarray, window: tuple[int, int, int], size: int) -> np.ndarray:
-    ox, oy, side = window
-    return (np.asarray(points, float) - (ox, oy)) * (size / side)
 
 
 def data_yaml(names: list[str]) -> str:

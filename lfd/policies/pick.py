@@ -26,10 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lfd.geometry.crop import CROP_MARGIN, CROP_SIZE, crop_to_image, crop_window, square_crop
 from lfd.geometry.trajectory import min_jerk
-
-CROP_MARGIN = 0.15   # lfd augment's crop_margin: the regressors saw crops cut this way
-CROP_SIZE = 128      # lfd augment's crop_size
 
 
 @dataclass(frozen=True)
@@ -116,32 +114,6 @@ class PickModels:
                    float(meta["config"]["conf_threshold"]), GraspModels(Path(cvrzs_root)))
 
 
-def crop_window(box: np.ndarray, margin: float = CROP_MARGIN) -> tuple[int, int, int]:
-    """lfd augment's crop: a square of the box's long side plus `margin` on each side (integer px)."""
-    x0, y0, x1, y1 = (int(round(v)) for v in box)
-    side = int(math.ceil(max(x1 - x0, y1 - y0) * (1 + 2 * margin)))
-    return int(math.floor((x0 + x1 - side) / 2 + 0.5)), int(math.floor((y0 + y1 - side) / 2 + 0.5)), side
-
-
-def square_crop(rgb: np.ndarray, window: tuple[int, int, int], size: int = CROP_SIZE) -> np.ndarray:
-    """The window, zero-padded outside the image, resized to size x size (as lfd augment cuts it)."""
-    import cv2
-
-    ox, oy, side = window
-    h, w = rgb.shape[:2]
-    patch = np.zeros((side, side, 3), np.uint8)
-    sx0, sy0, sx1, sy1 = max(ox, 0), max(oy, 0), min(ox + side, w), min(oy + side, h)
-    patch[sy0 - oy:sy1 - oy, sx0 - ox:sx1 - ox] = rgb[sy0:sy1, sx0:sx1]
-    return cv2.resize(patch, (size, size), interpolation=cv2.INTER_AREA if side > size else cv2.INTER_LINEAR)
-
-
-def crop_to_image(grasp: np.ndarray, window: tuple[int, int, int], size: int = CROP_SIZE) -> np.ndarray:
-    """(X, Y, M, A) in crop px -> image px (a square crop keeps A)."""
-    ox, oy, side = window
-    s = side / size
-    return np.array([ox + grasp[0] * s, oy + grasp[1] * s, grasp[2] * s, grasp[3]])
-
-
 def pixels_to_plane(uv: np.ndarray, K: np.ndarray, dist: np.ndarray, world_from_camera: np.ndarray,
                     z: float) -> np.ndarray:
     """(N, 2) continuous pixels -> (N, 3) world points where their rays meet the plane z = `z`."""
@@ -215,12 +187,13 @@ class PickPolicy:
     def _regress(self, rgb: np.ndarray, seen: Perception) -> None:
         import torch
 
-        seen.window = crop_window(seen.box)
-        crop = torch.from_numpy(square_crop(rgb, seen.window)).permute(2, 0, 1)[None]   # (1, 3, S, S)
+        box = tuple(int(round(v)) for v in seen.box)   # the detector's float box to integer px
+        seen.window = crop_window(box, CROP_MARGIN)      # cut as lfd augment cut the regressors' crops
+        crop = torch.from_numpy(square_crop(rgb, seen.window, CROP_SIZE)).permute(2, 0, 1)[None]   # (1, 3, S, S)
         with torch.no_grad():
             period = dict(self.cfg.grasp_period_deg).get(seen.object, 180.0)
             pred = self.models.grasps.get(seen.object).predict(crop, angle_period=math.radians(period))
-        seen.grasp_px = crop_to_image(pred.grasp[0].double().numpy(), seen.window)
+        seen.grasp_px = crop_to_image(pred.grasp[0].double().numpy(), seen.window, CROP_SIZE)
         seen.spread_px, seen.spread_deg = float(pred.spread_px[0].max()), float(pred.spread_deg[0])
         confident = seen.spread_px <= self.cfg.max_spread_px and seen.spread_deg <= self.cfg.max_spread_deg
         seen.status = "ok" if confident else "refused"

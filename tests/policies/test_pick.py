@@ -1,4 +1,4 @@
-"""Pick policy geometry: pixels to the table plane, crops as lfd augment cuts them, gripper frames."""
+"""Pick policy geometry: pixels to the table plane, gripper frames (crops: tests/geometry/test_crop.py)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lfd.policies.pick import (PickConfig, crop_to_image, crop_window, grasp_tips_px, pixels_to_plane, square_crop,
-                               top_down_rot)
+from lfd.policies.pick import PickConfig, grasp_tips_px, pixels_to_plane, top_down_rot
 
 
 def test_pixels_to_plane_inverts_the_camera_projection():
@@ -22,20 +21,12 @@ def test_pixels_to_plane_inverts_the_camera_projection():
     np.testing.assert_allclose(back, world, atol=1e-9)   # exact up to float rounding: same pinhole both ways
 
 
-def test_crops_match_lfd_augment_and_map_back_to_the_image():
-    from lfd.augment import writers as W
-
-    rng = np.random.default_rng(1)
-    rgb = rng.integers(0, 255, (480, 640, 3), dtype=np.uint8)
-    box = (600, 10, 660, 70)                              # leaves the image: zero padding on both sides
-    win = crop_window(np.array(box, float))
-    assert win == W.crop_window(box, 0.15)
-    np.testing.assert_array_equal(square_crop(rgb, win), W.square_crop(rgb, win, 128))
-    pts = np.array([[610.0, 20.0], [640.0, 65.0]])
-    c = W.to_crop(pts, win, 128)
-    g_crop = np.array([*(c.mean(0)), np.linalg.norm(c[1] - c[0]), math.atan2(*(c[1] - c[0])[::-1])])
-    g_img = crop_to_image(g_crop, win)
-    np.testing.assert_allclose(grasp_tips_px(g_img), pts, atol=1e-9)
+def test_grasp_tips_are_the_ends_of_the_grasp_segment():
+    g = np.array([610.0, 40.0, 54.0, 2.2])                # X, Y, M, A in image px
+    thumb, index = grasp_tips_px(g)
+    np.testing.assert_allclose((thumb + index) / 2, g[:2], atol=1e-12)
+    assert np.linalg.norm(index - thumb) == pytest.approx(g[2])
+    assert math.atan2(*(index - thumb)[::-1]) == pytest.approx(g[3])
 
 
 @pytest.mark.parametrize("angle", [0.0, 0.7, math.pi / 2, 2.5, -2.0])

@@ -161,7 +161,7 @@ class PickPolicy:
 
     def __init__(self, models: PickModels, calib, cfg: PickConfig | None = None) -> None:
         self.models, self.calib, self.cfg = models, calib, cfg or PickConfig()
-        self.world_from_camera = calib.world_from_camera()
+        self.world_from_camera = calib.world_from_camera
         self.table_z = float(self.world_from_camera[2, 3] - calib.base_from_camera[2, 3])   # base z
 
     def perceive(self, rgb: np.ndarray, prompt: str) -> Perception:

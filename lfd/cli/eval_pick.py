@@ -42,7 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from lfd.errors import LfdUserError
-    from lfd.eval.pick import default_models, embedded_objects, evaluate_pick, write_results
+    from lfd.eval.pick import evaluate_pick, write_results
+    from lfd.policies.pick import default_models, embedded_objects
     from lfd.sim.objects import ONESHOT9
 
     if args.trials < 1 or not 1 <= args.n_objects <= 9:

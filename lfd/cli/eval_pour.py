@@ -38,13 +38,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _materials(roots: list[Path]) -> dict[str, Path]:
     from lfd.errors import LfdUserError
-    from lfd.eval.pour import _demo_choice
+    from lfd.eval.pour import demo_choice
 
     out = {}
     for root in roots:
         if not (root / "meta" / "info.json").exists():
             raise LfdUserError(f"{root}: not a LeRobot dataset root (no meta/info.json); build one with lfd dataset build")
-        mat = _demo_choice(root, 0)[2]
+        mat = demo_choice(root, 0)[2]
         if mat in out:
             raise LfdUserError(f"{root}: a second demo of material {mat} ({out[mat]}); give one dataset per material")
         out[mat] = root

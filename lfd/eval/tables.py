@@ -20,22 +20,33 @@ from pathlib import Path
 import numpy as np
 
 from lfd.eval import metrics as M
-from lfd.eval.pour import TrialSpec, run_trial, summary
+from lfd.eval.pour import summary
+from lfd.eval.report import write_report
 
 
 def _cells(demos: dict, main: str):
+    """(table, demo material, (source, target, material), baseline?) of every cell."""
     from lfd.sim.containers import CONTAINERS
 
     d0 = demos[main]
     own = (d0["source"], d0["target"])
     for s in CONTAINERS.names():
         for t in CONTAINERS.names():
-            yield "9.1", main, TrialSpec(s, t, d0["material"], 0), False
+            yield "9.1", main, (s, t, d0["material"]), False
     for dm in demos:
         for lm in demos:
             if (dm, lm) != (main, d0["material"]):   # that cell is Table 9.1's own cell: not run twice
-                yield "9.2", dm, TrialSpec(*own, lm, 0), False
-            yield "baseline", dm, TrialSpec(*own, lm, 0), True
+                yield "9.2", dm, (*own, lm), False
+            yield "baseline", dm, (*own, lm), True
+
+
+def _policies(datasets: dict, refs: dict, env_info) -> dict:
+    """One policy per (demo material, baseline?): replay of that demo, or retrieval among all demos."""
+    from lfd.policies.replay import PourPlanner
+
+    library = list(refs.values())
+    return {(m, base): PourPlanner(env_info, refs[m], library=library if base else None)
+            for m in datasets for base in (False, True)}
 
 
 def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, out_dir="eval/results",
@@ -43,43 +54,45 @@ def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, 
     """Run every cell `trials` times (placement seeds seed..seed+trials-1); write pour.{json,md} + PNGs."""
     from tqdm import tqdm
 
-    from lfd.eval.pour import _demo_choice
+    import lfd.envs as E
+    from lfd.eval.pour import demo_choice, env_kwargs_for
+    from lfd.eval.runner import Episode, run_trials
     from lfd.policies.pour import load_demo
 
     refs = {m: load_demo(root) for m, root in datasets.items()}
-    demos = {m: dict(zip(("source", "target", "material"), _demo_choice(root, 0))) for m, root in datasets.items()}
+    demos = {m: dict(zip(("source", "target", "material"), demo_choice(root, 0))) for m, root in datasets.items()}
     main = next(iter(datasets))
     cells = list(_cells(demos, main))
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows, t0 = [], time.process_time()
     own_cell = (demos[main]["source"], demos[main]["target"], demos[main]["material"])
+    probe = E.make("pour", **env_kwargs_for(refs[main], *own_cell))
+    policies = _policies(datasets, refs, probe.unwrapped.env_info)
+    probe.close()
+    rows, t0 = [], time.process_time()
     bar = tqdm(total=len(cells) * trials, desc="eval pour tables", disable=not progress)
-    for table, dm, spec, base in cells:
-        for i in range(trials):
-            s = TrialSpec(spec.source, spec.target, spec.material, seed + i)
-            rrd = None
-            if rerun_dir is not None and dm == main and (s.source, s.target, s.material) == own_cell:
-                rrd = Path(rerun_dir) / f"{'dinobot' if base else 'ours'}_{table}_{s.source}_{s.target}_{s.material}_{s.seed}.rrd"
-                rrd.parent.mkdir(parents=True, exist_ok=True)
-            r = run_trial(refs[dm], s, baseline_library=list(refs.values()) if base else None, rerun_path=rrd)
-            r.update(table=table, demo_material=dm, policy="dinobot" if base else "ours")
-            rows.append(r)
-            bar.update(1)
+    for table, dm, cell, base in cells:
+        name = "dinobot" if base else "replay"
+        rrd = rerun_dir if dm == main and cell == own_cell else None
+        episodes = [Episode(seed + i, name=f"{table}_{'_'.join(cell)}_{seed + i}") for i in range(trials)]
+        for t in run_trials("pour", name, episodes, env_kwargs=env_kwargs_for(refs[dm], *cell), rerun_dir=rrd,
+                            policy_obj=policies[(dm, base)], on_trial=lambda done: bar.update(1)):
+            rows.append({**t.row(), "table": table, "demo_material": dm, "policy": "dinobot" if base else "ours"})
         _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
     bar.close()
     res = _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
-    write_markdown(res, out_dir / "pour.md")
     plot_curves(rows, demos[main], out_dir / "pour_curves.png")
+    write_report(out_dir / "pour", "Pour evaluation: one demonstration, simulated Panda", command, markdown(res),
+                 {k: v for k, v in res.items() if k != "command"})
     return res
 
 
 def _write_json(path, rows, datasets, trials, seed, command, cpu, own) -> dict:
-    res = {"command": command, "own_cell": list(own), "datasets": {k: str(v) for k, v in datasets.items()}, "trials_per_cell": trials,
-           "seed": seed, "success_share": M.SUCCESS_SHARE, "cpu_s": cpu, "rows": rows}
-    tmp = path.with_suffix(".json.partial")
-    tmp.write_text(json.dumps(res, indent=1, default=str) + "\n")
-    tmp.replace(path)
+    from lfd.fileio import atomic_write
+
+    res = {"command": command, "own_cell": list(own), "datasets": {k: str(v) for k, v in datasets.items()},
+           "trials_per_cell": trials, "seed": seed, "success_share": M.SUCCESS_SHARE, "cpu_s": cpu, "rows": rows}
+    atomic_write(path, json.dumps(res, indent=1, default=str) + "\n")
     return res
 
 
@@ -108,7 +121,8 @@ def _metrics_line(name, rows) -> str:
             f"| {name} | {s['trials']} | {100 * s['success_rate']:.0f}% | - | - | - | - | - |")
 
 
-def write_markdown(res: dict, path: Path) -> None:
+def markdown(res: dict) -> str:
+    """The results page's body: headline, Tables 9.1-9.3, the baseline, reasons, per-trial rows."""
     from lfd.sim.containers import CONTAINERS, container_spec
 
     rows = res["rows"]
@@ -121,9 +135,7 @@ def write_markdown(res: dict, path: Path) -> None:
     mats = list(res["datasets"])
     main = mats[0]
     kind = lambda n: container_spec(n).kind  # noqa: E731
-    lines = ["# Pour evaluation: one demonstration, simulated Panda", "",
-             f"Regenerate: `{res['command']}`", "",
-             f"N = {res['trials_per_cell']} trials per cell, placement seeds {res['seed']}..{res['seed'] + res['trials_per_cell'] - 1}; "
+    lines = [f"N = {res['trials_per_cell']} trials per cell, placement seeds {res['seed']}..{res['seed'] + res['trials_per_cell'] - 1}; "
              f"total CPU {res['cpu_s'] / 60:.1f} min ({len(rows)} trials).", "",
              f"**Success**: at least {100 * res['success_share']:.0f}% of the pieces end in the target "
              "(`lfd.eval.metrics.is_success`). *Clean*: success with no piece spilled. Spillage: share of pieces "
@@ -161,7 +173,7 @@ def write_markdown(res: dict, path: Path) -> None:
         lines.append(f"| {r['policy']} ({r['table']}) | {r['seed']} | {r.get('grasp', '-')} | {r['poured_fraction']:.2f} | "
                      f"{r['spillage']:.2f} | {d} | {r['reason']} |")
     lines += ["", "![pouring curves](pour_curves.png)", ""]
-    path.write_text("\n".join(lines) + "\n")
+    return "\n".join(lines)
 
 
 def _is_own(r, own) -> bool:

@@ -1,7 +1,14 @@
-"""Policies: observations in, end-effector plans out (never the simulator's truth).
+"""Policies: one protocol (`reset(obs, task)`, `act(obs) -> action | None`), one registry.
 
-- `pour`: the thesis's one-shot pour (§6.2 alignment of the source to the target as in the demo's
-  first frame, §6.3 replay of the demo's per-step displacements and rotational changes).
-- `dinobot`: the §5 baseline (retrieve the most similar demo by a global image descriptor, replay
-  its trajectory relative to the grasped object, no alignment to the target).
+    from lfd.policies import POLICIES, PolicyOptions, make_policy
+    POLICIES.names()        # ['cvrzs_pick', 'dinobot', 'lerobot', 'replay']
+
+The registry lives in `lfd.policies.base`; the implementations register themselves when this
+package imports them (replay and dinobot: lfd.policies.replay; cvrzs_pick: lfd.policies.cvrzs_pick;
+lerobot checkpoints: lfd.policies.lerobot).  Heavy imports (torch, mujoco, lerobot) stay inside them.
 """
+
+from lfd.policies.base import POLICIES, Policy, PolicyOptions, make_policy, policies_for
+from lfd.policies import cvrzs_pick, replay  # noqa: F401,E402  register their policies
+
+__all__ = ["POLICIES", "Policy", "PolicyOptions", "make_policy", "policies_for"]

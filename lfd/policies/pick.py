@@ -3,7 +3,7 @@
 
     from lfd.policies.pick import PickModels, PickPolicy
     models = PickModels.load("outputs/pick/prompt", "outputs/pick/detector", "outputs/pick/cvrzs")
-    policy = PickPolicy(models, calib)             # calib: lfd.sim.calibration.CameraCalibration
+    policy = PickPolicy(models, camera, table_z=0.75)   # camera: the calibrated lfd.geometry.camera.Camera
     seen = policy.perceive(rgb, "please pick up the pen")   # rgb: (480, 640, 3) uint8 top image
     seen.status, seen.box, seen.grasp_px                    # "ok", xyxy px, (X, Y, M, A) image px
     plan = policy.plan(seen, home_pos)             # waypoints: TCP poses and gripper commands
@@ -159,10 +159,12 @@ def segment_poses(pos0: np.ndarray, rot0: np.ndarray, wp: Waypoint) -> list[tupl
 class PickPolicy:
     """Perceive once from the top image, then plan a top-down pick and a drop over the bin."""
 
-    def __init__(self, models: PickModels, calib, cfg: PickConfig | None = None) -> None:
-        self.models, self.calib, self.cfg = models, calib, cfg or PickConfig()
-        self.world_from_camera = calib.world_from_camera
-        self.table_z = float(self.world_from_camera[2, 3] - calib.base_from_camera[2, 3])   # base z
+    def __init__(self, models: PickModels, camera, table_z: float, cfg: PickConfig | None = None) -> None:
+        """`camera`: the calibrated top camera (a lfd.geometry.camera.Camera with distortion);
+        `table_z`: the table plane's height, the robot base's (the Panda stands on the table)."""
+        self.models, self.camera, self.cfg = models, camera, cfg or PickConfig()
+        self.world_from_camera = camera.world_from_camera
+        self.table_z = float(table_z)
 
     def perceive(self, rgb: np.ndarray, prompt: str) -> Perception:
         r = self.models.prompt.classify([prompt])[0]
@@ -200,7 +202,7 @@ class PickPolicy:
 
     def grasp_world(self, seen: Perception) -> tuple[np.ndarray, np.ndarray, float]:
         """Grasp centre (3,) on the table plane at grasp height, closing direction (2,), width (m)."""
-        c = self.calib
+        c = self.camera
         z = self.table_z + self.cfg.grasp_height
         tips = pixels_to_plane(grasp_tips_px(seen.grasp_px), c.K, c.dist, self.world_from_camera, z)
         return tips.mean(0), (tips[1] - tips[0])[:2], float(np.linalg.norm(tips[1] - tips[0]))
@@ -224,3 +226,31 @@ class PickPolicy:
                 Waypoint(lift, R, 0.0, steps(low, lift, 0.1), "lift"),
                 Waypoint(drop, top_down_rot(np.array([1.0, 0.0])), 0.0, steps(lift, drop), "carry", joint_space=True),
                 Waypoint(drop, top_down_rot(np.array([1.0, 0.0])), 1.0, 50, "release")]
+
+
+# ---- the embedded default models (lfd demo, --default-models, CI) ----------------------------------
+
+DEFAULT_MODELS = Path(__file__).resolve().parents[1] / "assets" / "pick"
+
+
+def embedded_objects() -> list[str]:
+    """The objects with an embedded CVR-ZS model (scripts/embed_pick_models.py --objects)."""
+    root = DEFAULT_MODELS / "cvrzs"
+    return sorted(p.name for p in root.iterdir() if p.is_dir()) if root.is_dir() else []
+
+
+def default_models(objects=None) -> dict:
+    """Folders {prompt, detector, cvrzs} of the models embedded in the package (lfd/assets/pick):
+    the recipe's prompt classifier and 20-CPU-minute detector (eval/pick_recipe.md) and the CVR-ZS
+    ensembles of `objects` (default: every embedded one), stored as float16 by scripts/embed_pick_models.py."""
+    from lfd.errors import LfdUserError
+
+    paths = {"prompt": DEFAULT_MODELS / "prompt", "detector": DEFAULT_MODELS / "detector",
+             "cvrzs": DEFAULT_MODELS / "cvrzs"}
+    have = embedded_objects()
+    missing = [o for o in objects or () if o not in have]
+    if missing or not (paths["detector"] / "config.json").is_file():
+        raise LfdUserError(f"{DEFAULT_MODELS}: no embedded model for {', '.join(missing) or 'the detector'} "
+                           f"(embedded: {', '.join(have) or 'none'}); pass --prompt-model, --detector and --cvrzs "
+                           "folders trained as in eval/pick_recipe.md")
+    return paths

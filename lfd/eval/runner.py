@@ -1,0 +1,167 @@
+"""One trial runner for every task: seeding, stepping, timing, typed trial rows, failure reasons,
+and one rerun recording per trial.
+
+    from lfd.eval.runner import Episode, run_trials
+    from lfd.policies import PolicyOptions
+    trials = run_trials("pour", "replay", [Episode(0), Episode(1)], PolicyOptions(datasets=(ds,)),
+                        env_kwargs={"width": 320, "height": 240}, rerun_dir="outputs/rrd")
+    trials[0].success, trials[0].reason, trials[0].metrics
+
+A task plugs in with a small module of hooks (`TaskHooks`, registered in TASKS: lfd.eval.pour,
+lfd.eval.pick): a `Meter` that reads the environment's `info` (the simulator's truth, for
+measurement only) step by step and, at the end, says success, the failure reason and the task's
+metrics.  The policy sees only observations; its `report()` may explain a failure, never decide
+success.  A trial ends when the policy is done (`act` returns None) or the env truncates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from lfd.registry import Registry
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One trial to run: the env's seed, its reset options, a name for its files."""
+    seed: int
+    options: dict = field(default_factory=dict)
+    name: str = ""
+
+    @property
+    def stem(self) -> str:
+        return self.name or f"{self.seed}"
+
+
+@dataclass
+class Trial:
+    """One trial's row: what every task has, then the task's own metrics and the policy's report."""
+    task: str
+    policy: str
+    seed: int
+    success: bool
+    reason: str
+    steps: int
+    cpu_s: float
+    metrics: Any                     # the task's metrics dataclass
+    report: Any = None               # the policy's own account (its report dataclass)
+    options: dict = field(default_factory=dict)
+    rrd: str | None = None
+
+    def row(self) -> dict:
+        """A flat JSON row: the common fields, the metrics' fields, the report's fields (prefixed
+        `policy_` where a name is taken)."""
+        out = {k: getattr(self, k) for k in ("task", "policy", "seed", "success", "reason", "steps", "cpu_s", "rrd")}
+        out.update(self.options)
+        out.update(_fields(self.metrics))
+        for k, v in _fields(self.report).items():
+            out[k if k not in out else f"policy_{k}"] = v
+        return out
+
+
+def _fields(obj) -> dict:
+    """A dataclass's fields as JSON-able values, leaving out those marked `metadata={"row": False}`."""
+    if obj is None:
+        return {}
+    if not dataclasses.is_dataclass(obj):
+        return dict(obj)
+    out = {}
+    for f in dataclasses.fields(obj):
+        if f.metadata.get("row", True):
+            v = getattr(obj, f.name)
+            out[f.name] = v.tolist() if isinstance(v, np.ndarray) else v
+    return out
+
+
+class Meter(Protocol):
+    def step(self, info: dict, obs: dict) -> None: ...
+
+    def finish(self, info: dict, report) -> tuple[bool, str, Any]: ...   # success, reason, metrics
+
+    def log(self, info: dict) -> tuple[dict[str, float], dict[str, np.ndarray]]: ...   # scalars, points
+
+
+@dataclass(frozen=True)
+class TaskHooks:
+    """A task's part of the runner: its meter and how often to log a step to rerun (~10 Hz)."""
+    name: str
+    meter: Callable[[dict], Meter]      # built from the reset's info
+    log_every: int = 3
+
+
+TASKS: Registry[TaskHooks] = Registry("task")
+
+
+def make_env(task: str, **env_kwargs):
+    import lfd.envs as E
+
+    return E.make(task, **env_kwargs)
+
+
+def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: Path | None = None) -> Trial:
+    """One seeded trial on `env` (a gymnasium env of lfd.envs) with `policy`."""
+    t0 = time.process_time()
+    obs, info = env.reset(seed=episode.seed, options=dict(episode.options))
+    meter = hooks.meter(info)
+    policy.reset(obs, env.unwrapped.task_description)
+    rec = _recorder(rrd, hooks.name, name, obs, policy)
+    k = 0
+    while (action := policy.act(obs)) is not None:
+        obs, _, terminated, truncated, info = env.step(action)
+        meter.step(info, obs)
+        if rec is not None and k % hooks.log_every == 0:
+            rec.step(k, obs, *meter.log(info), getattr(policy, "phase", ""))
+        k += 1
+        if terminated or truncated:
+            break
+    success, reason, metrics = meter.finish(info, policy.report())
+    trial = Trial(hooks.name, name, episode.seed, bool(success), reason, k, round(time.process_time() - t0, 2),
+                  metrics, policy.report(), dict(episode.options), None if rrd is None else str(rrd))
+    if rec is not None:
+        rec.close({k: v for k, v in trial.row().items() if isinstance(v, (bool, int, float, str)) or v is None})
+    return trial
+
+
+def _recorder(rrd, task: str, policy: str, obs: dict, p):
+    if rrd is None:
+        return None
+    from lfd.viz.recorder import TrialRecorder
+
+    rec = TrialRecorder(rrd, f"lfd-{task}-{policy}-{Path(rrd).stem}")
+    rec.cameras(obs)
+    rec.marks(p.marks())
+    return rec
+
+
+def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None, *, env_kwargs: dict | None = None,
+               rerun_dir: str | Path | None = None, progress: bool = False,
+               on_trial: Callable[[list[Trial]], None] | None = None, policy_obj=None) -> list[Trial]:
+    """Every episode with one env and one policy (`policy` a POLICIES name; `policy_obj` an
+    already built policy under that name).  `on_trial` gets the rows so far after each trial, so
+    a run cut short keeps what it measured."""
+    from tqdm import tqdm
+
+    from lfd.policies import make_policy
+
+    hooks = TASKS.get(task)
+    env = make_env(task, **(env_kwargs or {}))
+    trials: list[Trial] = []
+    try:
+        if policy_obj is None:
+            policy_obj = make_policy(policy, env.unwrapped.env_info, options)
+        env.unwrapped.camera_every = policy_obj.camera_every   # frames only as often as the policy looks
+        for ep in tqdm(episodes, desc=f"eval {task} {policy}", disable=not progress):
+            rrd = None if rerun_dir is None else Path(rerun_dir) / f"{task}_{policy}_{ep.stem}.rrd"
+            trials.append(run_trial(env, policy_obj, policy, ep, hooks, rrd))
+            if on_trial is not None:
+                on_trial(trials)
+    finally:
+        env.close()
+    return trials

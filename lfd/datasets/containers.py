@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from lfd import constants as C
+from lfd.datasets.state import ContainerState, pack_state
 
 
 def chunk_range(n_frames: int, k: int, chunks: int) -> tuple[int, int]:
@@ -41,20 +42,17 @@ def container_arrays(src, opts, chunks: list) -> tuple[np.ndarray, np.ndarray, d
     perc.merge(chunks)
     tracks = perc.finish()
     n = src.n_frames
-    state = np.zeros((n, len(C.STATE_NAMES)), np.float32)
     action = np.zeros((n, len(C.ACTION_NAMES)), np.float32)
-    width = len(C.CYLINDER_FIELDS)
+    cylinders = {}
     quality: dict = {"frame": tracks.frame, "tracks": len(tracks.tracks)}
-    for k, role in enumerate(C.CONTAINER_ROLES):
+    for role in C.CONTAINER_ROLES:
         tr = tracks.by_role(role)
         if tr is None:
             quality[f"{role}_valid_share"] = 0.0
             continue
         traj = tr.trajectory
         ok = tr.valid & np.all(np.isfinite(traj.centre), axis=1) & np.all(np.isfinite(traj.axis), axis=1)
-        block = np.concatenate([traj.centre, traj.axis, tr.surface.radius[:, None], tr.surface.height[:, None],
-                                ok[:, None].astype(float)], axis=1)
-        state[:, k * width:(k + 1) * width] = np.where(ok[:, None], block, 0.0)
+        cylinders[role] = ContainerState(traj.centre, traj.axis, tr.surface.radius, tr.surface.height, ok)
         quality[f"{role}_valid_share"] = float(ok.mean())
         quality[f"{role}_residual_median_m"] = _median(tr.surface.residual[ok])
         quality[f"{role}_radius_median_m"] = _median(tr.surface.radius[ok])
@@ -70,7 +68,7 @@ def container_arrays(src, opts, chunks: list) -> tuple[np.ndarray, np.ndarray, d
             if r != "ok":
                 reasons[r] = reasons.get(r, 0) + 1
     quality["invalid_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1])[:5])
-    return state, action, quality
+    return pack_state(cylinders, n), action, quality
 
 
 def _median(x: np.ndarray) -> float | None:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lfd.datasets.state import ContainerState, unpack_state
 from lfd.geometry.camera import Camera, backproject
 from lfd.perception.frames import Frame
 from lfd.policies.poses import Pose, interpolate
@@ -66,8 +67,8 @@ class DemoRef:
         return self.source_path - np.array([*self.target.center[:2], 0.0])
 
 
-def _cyl(row: np.ndarray) -> Cyl:
-    return Cyl(row[0:3].astype(float), row[3:6].astype(float), float(row[6]), float(row[7]))
+def _cyl(c: ContainerState) -> Cyl:
+    return Cyl(c.centre.astype(float), c.axis.astype(float), float(c.radius), float(c.height))
 
 
 def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) -> DemoRef:
@@ -86,8 +87,9 @@ def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) ->
     first = ds[0][C.OBS_IMAGE]              # (3, H, W) float in [0, 1]
     rgb = (np.asarray(first).transpose(1, 2, 0) * 255).round().astype(np.uint8)
     camera = next(iter(read_dataset_calibration(root, episode).values()))
-    path = np.where(state[:, 8:9] > 0.5, state[:, 0:3], np.nan).astype(float)
-    return DemoRef(_cyl(state[0, :9]), _cyl(state[0, 9:]), action[:, :3].astype(float),
+    source, frame0 = unpack_state(state)["source"], unpack_state(state[0])
+    path = np.where(source.valid[:, None] > 0.5, source.centre, np.nan).astype(float)
+    return DemoRef(_cyl(frame0["source"]), _cyl(frame0["target"]), action[:, :3].astype(float),
                    action[:, 3:].astype(float), float(ds.fps), camera, rgb, f"{root.name}#{episode}", path)
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd import constants as C
+from lfd.datasets.state import ContainerState, unpack_state
 
 HAND_EDGES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11),
               (11, 12), (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (17, 18), (18, 19), (19, 20), (0, 17))
@@ -33,19 +34,16 @@ def _quat_z_to(axis: np.ndarray) -> np.ndarray:
     return q / np.linalg.norm(q)
 
 
-def _log_cylinders(rr, state: np.ndarray) -> dict[str, np.ndarray]:
+def _log_cylinders(rr, state: np.ndarray) -> dict[str, ContainerState]:
     cyls = {}
-    n = len(C.CYLINDER_FIELDS)
-    for k, role in enumerate(C.CONTAINER_ROLES):
-        c = state[k * n:(k + 1) * n]
-        centre, axis, radius, height, valid = c[:3], c[3:6], c[6], c[7], c[8]
+    for role, c in unpack_state(state).items():
         path = f"world/cylinders/{role}"
-        if valid < 0.5:
+        if c.valid < 0.5:
             rr.log(path, rr.Clear(recursive=False))
             continue
         cyls[role] = c
-        rr.log(path, rr.Cylinders3D(lengths=[height], radii=[radius], centers=[centre],
-                                    quaternions=[_quat_z_to(axis)], colors=[ROLE_COLOURS[role]],
+        rr.log(path, rr.Cylinders3D(lengths=[c.height], radii=[c.radius], centers=[c.centre],
+                                    quaternions=[_quat_z_to(c.axis)], colors=[ROLE_COLOURS[role]],
                                     fill_mode=rr.components.FillMode.MajorWireframe, labels=[role]))
     return cyls
 
@@ -62,10 +60,10 @@ def _points_in_cylinders(rr, depth_m: np.ndarray, K: np.ndarray, T: np.ndarray, 
             rr.log(f"world/points/{role}", rr.Clear(recursive=False))
             continue
         c = cyls[role]
-        d = pw - c[:3]
-        along = d @ c[3:6]
-        radial = np.linalg.norm(d - np.outer(along, c[3:6]), axis=1)
-        sel = (np.abs(along) <= c[7] / 2 + 0.01) & (radial <= c[6] * 1.3 + 0.01)
+        d = pw - c.centre
+        along = d @ c.axis
+        radial = np.linalg.norm(d - np.outer(along, c.axis), axis=1)
+        sel = (np.abs(along) <= c.height / 2 + 0.01) & (radial <= c.radius * 1.3 + 0.01)
         rr.log(f"world/points/{role}", rr.Points3D(pw[sel], colors=[ROLE_COLOURS[role]], radii=0.002))
 
 

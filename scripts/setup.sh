@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Sets up lfd on a fresh Debian/Ubuntu machine: system packages for offscreen OpenGL, a Python 3.12
-# virtual environment in .venv with lfd installed (editable), and with --test the test extras and
-# the MediaPipe hand model.  Safe to run again: every step is skipped when already done.
-#   bash scripts/setup.sh          # runtime
-#   bash scripts/setup.sh --test   # runtime + pytest + hand model for the test suite
+# virtual environment in .venv with lfd installed (editable), the MediaPipe hand model that
+# `lfd demo` and the hand features need, and with --test the test extras.  Safe to run again:
+# every step is skipped when already done.
+#   bash scripts/setup.sh          # runtime + hand model (then: .venv/bin/lfd demo)
+#   bash scripts/setup.sh --test   # the same + pytest
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -41,7 +42,7 @@ extras=""
 ((want_test)) && extras="[test]"
 .venv/bin/python -m pip install -q -e ".${extras}"
 
-if ((want_test)); then
-  .venv/bin/lfd models fetch hands
-fi
+# The hand model is not in mediapipe's wheel: `lfd models fetch hands` downloads it, or builds it
+# from the mediapipe 0.10.21 wheel (PyPI) where the download cannot be reached.
+.venv/bin/lfd models fetch hands
 echo "setup: done (.venv ready)"

@@ -16,11 +16,13 @@ def _quickstart() -> list[str]:
     return [line for line in block.group(1).splitlines() if line.strip() and not line.startswith("#")]
 
 
-def test_quickstart_is_two_commands_and_ci_runs_the_test_one():
+def test_quickstart_is_two_commands_and_ci_runs_both():
     install_demo, test = _quickstart()
     assert "lfd demo" in install_demo and "pytest" in test
     ci = (REPO / ".ci" / "run").read_text().splitlines()
-    assert test in ci, f".ci/run does not run the README's test command {test!r}"
+    for command in (install_demo, test):
+        assert command in ci, f".ci/run does not run the README's command {command!r}"
+    assert any("LFD_CACHE_DIR" in line and "mktemp" in line for line in ci), "CI must start from an empty lfd cache"
 
 
 HEAVY = ("torch", "mujoco", "cv2", "mediapipe", "lerobot", "rerun", "numpy", "scipy")

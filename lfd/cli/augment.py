@@ -141,7 +141,7 @@ def render_defaults(group: str, out: Path, yaw_deg: float) -> Path:
 
     from lfd.augment.registration import write_registration
     from lfd.sim.objects import group_names
-    from lfd.sim.workspace import render_oneshot
+    from lfd.sim.scenes.workspace import render_oneshot
 
     shots = render_oneshot(group_names(group), yaw=math.radians(yaw_deg))
     header = (f"# One-shot registration of the sim's '{group}' objects (lfd augment render-defaults).\n"

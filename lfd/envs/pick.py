@@ -8,7 +8,7 @@
     obs["pixels"]["top"]               # (480, 640, 3) top camera
 
 Scene of a seed: the target and `n_objects - 1` others of the nine one-shot objects at seeded,
-non-overlapping poses on the mat (lfd.sim.pick_scene.random_placements), settled for 0.5 s with
+non-overlapping poses on the mat (lfd.sim.scenes.pick.random_placements), settled for 0.5 s with
 the arm at home and the gripper open; the bin beside the mat, outside the camera's view.  The
 target is `options["target"]`, else the env's `target`, else drawn from the seed.  The prompt is
 one of six phrasings, chosen by the seed.  Control: 100 Hz (5 physics steps of 2 ms).  The top
@@ -55,10 +55,10 @@ def trial_model():
     import mujoco
 
     from lfd.sim.objects import ONESHOT9
-    from lfd.sim.pick_scene import make_pick_scene
+    from lfd.sim.scenes.pick import make_pick_scene
     from lfd.sim.robots import attach_panda
     from lfd.sim.scenes import SceneConfig
-    from lfd.sim.workspace import PARK, Placement
+    from lfd.sim.scenes.workspace import PARK, Placement
 
     parked = [Placement(n, (PARK[0] + 0.5 * i, PARK[1])) for i, n in enumerate(ONESHOT9)]
     scene = make_pick_scene(parked, SceneConfig())
@@ -76,7 +76,7 @@ def trial_model():
 def calibration(seed: int = 0):
     """The top camera as calibrated (lfd.sim.calibration.calibrate), once per process and seed."""
     from lfd.sim.calibration import calibrate
-    from lfd.sim.workspace import top_camera
+    from lfd.sim.scenes.workspace import top_camera
 
     return calibrate(top_camera(), seed=seed)
 
@@ -87,7 +87,7 @@ class PickEnv(PandaEnv):
     def __init__(self, target: str | None = None, n_objects: int = 4, calib_seed: int = 0,
                  max_episode_steps: int = 2000, camera_every: int = 1, render_mode: str | None = "rgb_array") -> None:
         from lfd.sim.objects import ONESHOT9
-        from lfd.sim.workspace import top_camera
+        from lfd.sim.scenes.workspace import top_camera
 
         if target is not None and target not in ONESHOT9:
             raise ValueError(f"target {target!r}: choose one of {', '.join(ONESHOT9)}")
@@ -118,7 +118,7 @@ class PickEnv(PandaEnv):
         import mujoco
 
         from lfd.sim.panda import PandaController
-        from lfd.sim.pick_scene import random_placements
+        from lfd.sim.scenes.pick import random_placements
 
         target = self._choose_target(seed, options)
         placements = random_placements(np.random.default_rng(seed), target, self.n_objects)
@@ -139,7 +139,7 @@ class PickEnv(PandaEnv):
         self._prompt = prompt_for(target, seed)
         if self._renderer is None:
             from lfd.sim.render import CameraRenderer
-            from lfd.sim.workspace import TOP_CAMERA
+            from lfd.sim.scenes.workspace import TOP_CAMERA
 
             (w, h), = self.cameras.values()
             self._renderer = CameraRenderer(model, TOP_CAMERA, w, h)
@@ -170,7 +170,7 @@ class PickEnv(PandaEnv):
                 "placements": [(p.name, float(p.xy[0]), float(p.xy[1]), float(p.yaw)) for p in self._placements]}
 
     def _is_success(self, truth: dict[str, Any]) -> bool:
-        from lfd.sim.pick_scene import in_bin
+        from lfd.sim.scenes.pick import in_bin
 
         return in_bin(truth["target_pos"])
 

@@ -107,7 +107,7 @@ class PickMeter:
     def _grasp_error_mm(self, r) -> float | None:
         if r.grasp_centre is None or r.object != self.first["target"]:
             return None
-        from lfd.sim.workspace import Placement, _world_tips
+        from lfd.sim.scenes.workspace import Placement, _world_tips
 
         name, x, y, yaw = next(p for p in self.first["placements"] if p[0] == self.first["target"])
         true_xy = _world_tips(Placement(name, (x, y), yaw)).mean(0)[:2]
@@ -134,7 +134,7 @@ def summary(rows: list[dict], objects: list[str]) -> dict:
 def calibration_summary(calib_seed: int = 0) -> dict:
     """The top camera's calibration (as the env's policies get it) and its errors against the sim's truth."""
     from lfd.envs.pick import calibration
-    from lfd.sim.workspace import top_camera
+    from lfd.sim.scenes.workspace import top_camera
 
     t0 = time.process_time()
     c = calibration(calib_seed)

@@ -8,7 +8,7 @@
 `true_camera` gives the sim's ground truth for tests and error reports only.
 
     from lfd.sim.calibration import intrinsic_views, handeye_views
-    from lfd.sim.workspace import top_camera
+    from lfd.sim.scenes.workspace import top_camera
     images = intrinsic_views(top_camera(), n=15, seed=0)
 """
 

@@ -3,7 +3,7 @@
 Two groups: the one-shot paper's nine desk objects (seed 003 §4: nut, pen, eraser, screw,
 screwdriver, spoon, glue stick, USB stick, lip corrector) and the construction thesis's five blocks
 (seed 002 Table 4.1).  Each object has its MJCF body and its true grasp, so one-shot renders
-(lfd.sim.workspace) and pick-and-place evaluation share one definition.
+(lfd.sim.scenes.workspace) and pick-and-place evaluation share one definition.
 
     from lfd.sim.objects import OBJECTS, object_spec, object_body, group_names
     spec = object_spec("screwdriver"); print(spec.extent, spec.mass, spec.grasp_width)
@@ -140,7 +140,7 @@ def object_body(spec: ObjectSpec, body: str, xy: tuple[float, float], yaw: float
     """MJCF `<body>` of `spec` resting at (xy, z) turned by `yaw` (rad) about world +z.
 
     Mass is split over the solid parts by volume, so the body's total is `spec.mass`.  Geoms use
-    the default class "object" (lfd.sim.workspace defines its contact parameters).
+    the default class "object" (lfd.sim.scenes.workspace defines its contact parameters).
     """
     solid = sum(p.volume for p in spec.parts if not p.visual)
     geoms = "".join(_part_xml(p, body, k, spec.mass * p.volume / solid) for k, p in enumerate(spec.parts))

@@ -15,7 +15,7 @@ SMALL = AugmentConfig(n_train=20, n_test=4)
 def shots():
     """The empty mat and each of the 14 default objects alone on it, with the sim's truth."""
     from lfd.sim.objects import BLOCKS5, ONESHOT9
-    from lfd.sim.workspace import render_oneshot
+    from lfd.sim.scenes.workspace import render_oneshot
 
     return render_oneshot(ONESHOT9 + BLOCKS5)
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lfd.sim.calibration import INTRINSIC_BOARD, calibrate, intrinsic_views
-from lfd.sim.workspace import top_camera
+from lfd.sim.scenes.workspace import top_camera
 
 
 def test_corner_order_follows_the_board_not_the_image():

@@ -9,8 +9,8 @@ import pytest
 
 from lfd.eval import pick as E
 from lfd.policies.pick import Perception, PickPolicy
-from lfd.sim.pick_scene import _corners, _footprint, rectangles_overlap, random_placements
-from lfd.sim.workspace import WORKSPACE_CENTRE, WORKSPACE_HALF
+from lfd.sim.scenes.pick import _corners, _footprint, rectangles_overlap, random_placements
+from lfd.sim.scenes.workspace import WORKSPACE_CENTRE, WORKSPACE_HALF
 
 
 def _rects(placements):
@@ -45,7 +45,7 @@ def test_rectangle_overlap_test():
 def _true_perception(scene, target):
     """The sim's true grasp drawn as the policy would have seen it (an oracle for the executor)."""
     from lfd.perception.grasp import tips_to_grasp
-    from lfd.sim.workspace import _world_tips, project_px, top_camera
+    from lfd.sim.scenes.workspace import _world_tips, project_px, top_camera
 
     p = next(p for p in scene.placements if p.name == target)
     tips = project_px(top_camera(), _world_tips(p))
@@ -56,8 +56,8 @@ def _true_perception(scene, target):
 def test_true_grasp_puts_the_object_in_the_bin(target):
     """Executor and gripper physics on their own: the true grasp, exact camera, must succeed."""
     from lfd.sim.calibration import CameraCalibration, true_camera
-    from lfd.sim.pick_scene import in_bin
-    from lfd.sim.workspace import top_camera
+    from lfd.sim.scenes.pick import in_bin
+    from lfd.sim.scenes.workspace import top_camera
 
     K, T = true_camera(top_camera())
     policy = PickPolicy(None, CameraCalibration(K, np.zeros(5), T, 0.0, (0, 0)))

@@ -12,7 +12,7 @@ from lfd.policies.pick import PickConfig, grasp_tips_px, pixels_to_plane, top_do
 
 def test_pixels_to_plane_inverts_the_camera_projection():
     from lfd.sim.scenes import TABLE_HEIGHT
-    from lfd.sim.workspace import project_px, top_camera
+    from lfd.sim.scenes.workspace import project_px, top_camera
 
     cam = top_camera()
     rng = np.random.default_rng(0)

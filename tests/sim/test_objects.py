@@ -11,7 +11,7 @@ import pytest
 
 from lfd.sim.objects import BLOCKS5, ONESHOT9, OBJECTS, grasp_tips_object, group_names, object_spec
 from lfd.sim.scenes import SceneConfig, TABLE_HEIGHT
-from lfd.sim.workspace import WORKSPACE_CENTRE, Placement, make_workspace_scene
+from lfd.sim.scenes.workspace import WORKSPACE_CENTRE, Placement, make_workspace_scene
 
 PANDA_MAX_OPENING = 0.08   # metres between the Panda's fingers, fully open
 
@@ -70,7 +70,7 @@ def test_true_grasp_fingertips_touch_the_surface(name):
 
 
 def test_one_shot_renders_agree_with_the_geometry():
-    from lfd.sim.workspace import render_oneshot
+    from lfd.sim.scenes.workspace import render_oneshot
 
     shots = render_oneshot(["red_cube", "pen"])
     px_per_m = shots.camera.K[1, 1] / 0.70                 # 0.70 m above the table top

@@ -1,13 +1,13 @@
 """The "pick" scene: the Panda at the table, the one-shot objects on the mat under the top camera, a bin.
 
     import numpy as np
-    from lfd.sim.pick_scene import make_pick_scene, random_placements
+    from lfd.sim.scenes.pick import make_pick_scene, random_placements
     from lfd.sim.scenes import SceneConfig
     placements = random_placements(np.random.default_rng(0), "pen", n_objects=4)
     scene = make_pick_scene(placements, SceneConfig())
     model = scene.compile()          # the Panda attached at ROBOT_BASE; cameras "front" and "top"
 
-The table, mat, lights and top camera are lfd.sim.workspace's (the camera of the augmentation
+The table, mat, lights and top camera are lfd.sim.scenes.workspace's (the camera of the augmentation
 inputs), so a live image looks like the one-shot renders the models were trained from.  The bin
 (BIN_CENTRE, outside the top camera's view so the detector never sees it) is a static open box.
 Placements are seeded, inside the mat with a margin, and non-overlapping: footprints are the
@@ -24,8 +24,8 @@ import numpy as np
 
 from lfd.sim.containers import material_spec
 from lfd.sim.objects import ONESHOT9, object_spec
-from lfd.sim.scenes import ROBOT_BASE, SCENES, TABLE_HEIGHT, Scene, SceneConfig
-from lfd.sim import workspace as _ws   # a module reference: lfd.sim.scenes imports this file at its end
+from lfd.sim.scenes import workspace as _ws
+from lfd.sim.scenes.base import ROBOT_BASE, SCENES, TABLE_HEIGHT, Scene, SceneConfig
 
 BIN_CENTRE = (0.42, -0.30)        # world x, y: beside the mat (y < -0.165 is outside the top view)
 BIN_INNER_HALF = (0.08, 0.08)     # 16 x 16 cm inside

@@ -1,6 +1,6 @@
 """The "workspace" scene: a 40 x 30 cm mat on the table seen from straight above, and one-shot renders.
 
-    from lfd.sim.workspace import render_oneshot, top_camera
+    from lfd.sim.scenes.workspace import render_oneshot, top_camera
     shots = render_oneshot(["nut", "pen"])            # one model: identical background in every shot
     shots.background.shape, shots.objects["pen"].mask.sum(), shots.objects["pen"].tips_px
 
@@ -29,7 +29,7 @@ import numpy as np
 from lfd.sim.camera import CameraConfig
 from lfd.sim.containers import material_spec
 from lfd.sim.objects import ONESHOT9, ObjectSpec, grasp_tips_object, object_body, object_spec
-from lfd.sim.scenes import _HEADER, CAMERA_NAME, ROBOT_BASE, SCENES, TABLE_HEIGHT, Scene, SceneConfig, _table
+from lfd.sim.scenes.base import _HEADER, CAMERA_NAME, ROBOT_BASE, SCENES, TABLE_HEIGHT, Scene, SceneConfig, _table
 
 WORKSPACE_CENTRE = (0.45, 0.0)   # on the table, well inside the Panda's reach (its base is at x = 0.02)
 WORKSPACE_HALF = (0.20, 0.15)    # the mat: 40 x 30 cm, about a small arm's workspace (Niryo Ned, seed 003)

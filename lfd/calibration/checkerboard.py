@@ -9,11 +9,16 @@ from __future__ import annotations
 import numpy as np
 
 
-def _tab_centre(rgb: np.ndarray) -> np.ndarray | None:
+def _tab_centre(rgb: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """Centre of the red tab's pixels near the board (within the corners' box grown by half its
+    size each way: other red things in view, such as a robot's markings, are not the tab)."""
     r, g, b = (rgb[..., i].astype(np.int16) for i in range(3))
     red = (r > 150) & (g < 90) & (b < 90)
-    ys, xs = np.nonzero(red)
-    return None if xs.size < 3 else np.array([xs.mean(), ys.mean()])
+    lo, hi = corners.min(0), corners.max(0)
+    x0, y0 = np.floor(lo - 0.5 * (hi - lo)).astype(int)
+    x1, y1 = np.ceil(hi + 0.5 * (hi - lo)).astype(int) + 1
+    ys, xs = np.nonzero(red[max(y0, 0):max(y1, 0), max(x0, 0):max(x1, 0)])
+    return None if xs.size < 3 else np.array([xs.mean() + max(x0, 0), ys.mean() + max(y0, 0)])
 
 
 def find_corners(rgb: np.ndarray, board) -> np.ndarray | None:
@@ -28,7 +33,7 @@ def find_corners(rgb: np.ndarray, board) -> np.ndarray | None:
         return None
     crit = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-4)
     corners = cv2.cornerSubPix(gray, corners, (5, 5), (-1, -1), crit).reshape(-1, 2)
-    tab = _tab_centre(rgb)
+    tab = _tab_centre(rgb, corners)
     if tab is None:
         return None  # without the tab the board's pose is ambiguous
     nx, ny = board.pattern

@@ -105,15 +105,33 @@ def _panda_with_board(camera: CameraConfig, board: Checkerboard):
     return spec.compile()
 
 
-def _handeye_targets(rng, n: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Hand poses (world frame), gripper down with random yaw and some tilt, that put the board
-    under the camera and the wrist off to the side, out of the camera's line of sight."""
+def _facing(camera: CameraConfig) -> np.ndarray | None:
+    """The rotation that turns a board facing up (+z) to face a camera that does not look
+    straight down (None for one that does: the top camera's poses stay as they are)."""
+    d = -camera.world_from_camera[:3, 2]                  # from the scene towards the camera
+    v = np.cross([0.0, 0.0, 1.0], d)
+    s = float(np.linalg.norm(v))
+    if s < 1e-9:
+        return None
+    k = v / s
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    a = math.atan2(s, float(d[2]))
+    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K   # Rodrigues
+
+
+def _handeye_targets(rng, n: int, camera: CameraConfig | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Hand poses (world frame), gripper down with random yaw and some tilt (turned to face an
+    oblique `camera`), that put the board in the camera's view and the wrist off to the side,
+    out of its line of sight."""
+    tilt = None if camera is None else _facing(camera)
     out = []
     for _ in range(n):
         board = np.array([0.45 + rng.uniform(-0.06, 0.06), rng.uniform(-0.04, 0.04),
                           TABLE_HEIGHT + rng.uniform(0.10, 0.25)])
         yaw, tx, ty = rng.uniform(-0.9, 0.9), *rng.uniform(-0.35, 0.35, 2)  # rotation variety for AX = XB
         rot = _rot_z(yaw) @ _rot_x(tx) @ _rot_y(ty) @ np.diag([1.0, -1.0, -1.0])
+        if tilt is not None:
+            rot = tilt @ rot
         out.append((board - rot @ np.asarray(BRACKET), rot))  # the hand sits off to the side
     return out
 
@@ -150,7 +168,7 @@ def handeye_views(camera: CameraConfig, n: int = 12, seed: int = 0, board: Check
     base, hand = model.body(f"{PANDA_PREFIX}link0").id, model.body(f"{PANDA_PREFIX}hand").id
     views = []
     with CameraRenderer(model, CAM, camera.width, camera.height) as r:
-        for pos, rot in _handeye_targets(rng, n):
+        for pos, rot in _handeye_targets(rng, n, camera):
             q, _ = solve_ik(model, chain, np.asarray(PANDA_HOME), target_pos=pos, target_rot=rot)
             data.qpos[chain.qpos_adr] = q
             mujoco.mj_forward(model, data)
@@ -196,6 +214,16 @@ class CameraCalibration:
 
         return Camera(self.K, int(width), int(height), float(fps), world_from_camera=self.world_from_camera,
                       dist=self.dist)
+
+    def at_resolution(self, size: tuple[int, int], to: tuple[int, int]) -> "CameraCalibration":
+        """The same calibration for the camera streaming at `to` (width, height) instead of the
+        `size` it was calibrated at (the same sensor, binned): K scales about the pixel corners
+        (u' + 0.5 = s (u + 0.5)); distortion, in normalised coordinates, and the pose stay."""
+        sx, sy = to[0] / size[0], to[1] / size[1]
+        K = self.K.copy()
+        K[0, 0], K[0, 1], K[0, 2] = sx * K[0, 0], sx * K[0, 1], sx * (K[0, 2] + 0.5) - 0.5
+        K[1, 1], K[1, 2] = sy * K[1, 1], sy * (K[1, 2] + 0.5) - 0.5
+        return CameraCalibration(K, self.dist.copy(), self.base_from_camera.copy(), self.rms_px * sx, self.views)
 
     def to_json(self) -> dict:
         return {"K": self.K.tolist(), "dist": self.dist.tolist(), "base_from_camera": self.base_from_camera.tolist(),

@@ -19,6 +19,7 @@ SUBCOMMANDS: dict[str, str] = {
     "detector": "lfd.cli.eval_detector",
     "pick": "lfd.cli.eval_pick",
     "pour": "lfd.cli.eval_pour",
+    "run": "lfd.cli.eval_run",
 }
 
 

@@ -8,7 +8,8 @@
 Scene of a seed: the two containers at seeded places (`layout="far"`: the target 0.50-0.56 m from
 the robot base's x, the source nearer; "near": the other way round), at least their rims plus 5 cm
 apart; the material settles in the source for 1 s with the arm held at home.  One front RGB-D
-camera (640x480 by default).  Control: `control_hz` (default 30, a 30 fps demo's frame rate) as
+camera (640x480 by default), calibrated once per process as a user would (`calibration`); the
+observation carries that estimate, never the simulator's camera.  Control: `control_hz` (default 30, a 30 fps demo's frame rate) as
 the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
 
 The grasp: the fingers close physically, and once both touch the source a weld holds it (MuJoCo's
@@ -19,6 +20,7 @@ the pieces in the target (lfd.eval.metrics.is_success).
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -31,6 +33,8 @@ LIVE_COUNTS = {"beads": 30, "pingpong": 3}   # pieces in a live trial, per mater
 SETTLE_S = 1.0                               # material settles in the source before the first frame
 GRIP_FORCE = 10.0                            # N on the gripper tendon when closed
 CAMERA = "front"
+NATIVE = (640, 480)                          # the front camera's sensor; observations may be binned below it
+HANDEYE_VIEWS = 48                           # robot poses of the hand-eye calibration (2.5 mm, 0.2 deg here)
 
 
 def placement(rng: np.random.Generator, source: str, target: str, far: bool) -> tuple[tuple, tuple]:
@@ -48,13 +52,25 @@ def placement(rng: np.random.Generator, source: str, target: str, far: bool) -> 
     return src, tgt
 
 
+@functools.cache
+def calibration(seed: int = 0):
+    """The front camera calibrated as a user would, at the sensor's native NATIVE resolution
+    (checkerboard intrinsics, then hand-eye with the Panda holding a board turned to face the
+    camera: lfd.sim.calibration.calibrate), once per process and seed.  At 320 x 240 the hand-eye
+    board is ~40 px wide and most of its views are ambiguous for PnP (two poses, equal error)."""
+    from lfd.sim.calibration import calibrate
+    from lfd.sim.camera import CameraConfig
+
+    return calibrate(CameraConfig(width=NATIVE[0], height=NATIVE[1]), seed=seed, n_handeye=HANDEYE_VIEWS)
+
+
 class PourEnv(PandaEnv):
     task = "pour"
 
     def __init__(self, source: str = "cup_small", target: str = "cup_large", material: str = "beads",
                  n_material: int | None = None, layout: str = "far", width: int = 640, height: int = 480,
                  control_hz: float = 30.0, max_episode_steps: int = 600, camera_every: int = 1,
-                 render_mode: str | None = "rgb_array") -> None:
+                 calib_seed: int = 0, render_mode: str | None = "rgb_array") -> None:
         from lfd.sim.containers import container_spec, material_spec
 
         container_spec(source), container_spec(target), material_spec(material)   # unknown names fail here
@@ -63,7 +79,7 @@ class PourEnv(PandaEnv):
         if not 1.0 <= control_hz <= 250.0:
             raise ValueError(f"control_hz {control_hz}: must lie in [1, 250]")
         self.source, self.target, self.material, self.layout = source, target, material, layout
-        self.control_hz = float(control_hz)
+        self.control_hz, self.calib_seed = float(control_hz), int(calib_seed)
         self.n_material = int(n_material or LIVE_COUNTS[material])
         super().__init__(cameras={CAMERA: (int(width), int(height))},
                          substeps=max(1, int(round(1.0 / (control_hz * self.timestep)))),
@@ -117,14 +133,10 @@ class PourEnv(PandaEnv):
         return {S.PIXELS: {CAMERA: r.rgb(self._data)}, S.DEPTH: {CAMERA: depth}}
 
     def _calibration(self) -> dict:
-        from lfd.sim.scenes import ROBOT_BASE
-
         if getattr(self, "_cal", None) is None:
-            cam = self._camera_cfg
-            base = np.eye(4)
-            base[:3, 3] = ROBOT_BASE
-            self._cal = {CAMERA: S.calibration_arrays(cam.K, np.zeros(5), cam.world_from_camera,
-                                                      np.linalg.inv(base) @ cam.world_from_camera)}
+            (w, h), = self.cameras.values()
+            c = calibration(self.calib_seed).at_resolution(NATIVE, (w, h))
+            self._cal = {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
         return self._cal
 
     def _after_substep(self, action: np.ndarray) -> None:

@@ -56,3 +56,33 @@ def paired_bootstrap(errors: dict[str, np.ndarray], pairs: dict[str, tuple[str, 
         gain = 100 * (mean[base] - mean[c]) / mean[base]
         out[name] = [round(float(v), 2) for v in np.percentile(gain, [2.5, 97.5])]
     return out
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95% Wilson score interval of a success rate k / n."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    centre, half = p + z * z / (2 * n), z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, (centre - half) / (1 + z * z / n)), min(1.0, (centre + half) / (1 + z * z / n))
+
+
+def trials_page(trials: list) -> tuple[str, dict]:
+    """A results page for runner trials (lfd.eval.runner.Trial): the success rate with its 95%
+    interval, failure reasons, and one row per trial (its scalar metrics)."""
+    rows = [t.row() for t in trials]
+    k, n = sum(r["success"] for r in rows), len(rows)
+    lo, hi = wilson(k, n)
+    reasons: dict[str, int] = {}
+    for r in rows:
+        reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
+    cols = ["seed", "success", "reason", "steps", "cpu_s"]
+    extra = [c for c in rows[0] if c not in cols and isinstance(rows[0][c], (float, int, str, bool))
+             and c not in ("task", "policy", "rrd")][:8] if rows else []
+    lines = [f"**Success: {k}/{n} ({100 * k / max(n, 1):.0f}%, 95% Wilson interval {100 * lo:.0f}-{100 * hi:.0f}%)**, "
+             f"seeds {rows[0]['seed']}..{rows[-1]['seed']}." if rows else "No trials.", "",
+             "Failure reasons: " + (", ".join(f"{r}: {c}" for r, c in sorted(reasons.items())) or "none"), ""]
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
+    lines += md_table(cols + extra, [[fmt(r.get(c)) for c in cols + extra] for r in rows])
+    payload = {"success_rate": k / max(n, 1), "success_interval_95": [lo, hi], "reasons": reasons, "rows": rows}
+    return "\n".join(lines), payload

@@ -9,6 +9,6 @@ lerobot checkpoints: lfd.policies.lerobot).  Heavy imports (torch, mujoco, lerob
 """
 
 from lfd.policies.base import POLICIES, Policy, PolicyOptions, make_policy, policies_for
-from lfd.policies import cvrzs_pick, replay  # noqa: F401,E402  register their policies
+from lfd.policies import cvrzs_pick, lerobot, replay  # noqa: F401,E402  register their policies
 
 __all__ = ["POLICIES", "Policy", "PolicyOptions", "make_policy", "policies_for"]

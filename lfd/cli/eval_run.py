@@ -1,0 +1,118 @@
+"""`lfd eval run`: any registered policy on any task's environment, seeded trials, one results page.
+
+    lfd eval run --task pour --policy replay --dataset outputs/pour/ds_beads --episodes 10 --seed 1000
+    lfd eval run --task pour --policy dinobot --dataset outputs/pour/ds_beads outputs/pour/ds_pingpong --episodes 5
+    lfd eval run --task pick --policy cvrzs_pick --episodes 9 --seed 1000          # embedded models, targets drawn
+    lfd eval run --task pour --policy lerobot --checkpoint outputs/train/act/checkpoints/last/pretrained_model \\
+        --dataset outputs/pour/ds_beads --episodes 10 --max-steps 600
+    lfd eval run --list                                                           # tasks and their policies
+
+Trial i resets the env with seed S + i (the scene: placements, the pick's target when --target is
+not given, the prompt's phrasing).  For pour, the first --dataset also sets the scene (its
+containers, material, camera size, frame rate, which side the target stands).  Writes OUT.md and
+OUT.json (default eval/results/run_<task>_<policy>), with every trial's success, reason and
+metrics, and one .rrd per trial with --rerun-dir.  Develop on seeds below 1000; report on a fresh
+range you did not tune on.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+MAX_EPISODES = 10_000
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="any registered policy on a task's env: seeded trials, success and reasons",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", choices=("pour", "pick"), help="the environment (lfd/Pour-v0, lfd/Pick-v0)")
+    p.add_argument("--policy", help="a registered policy (see --list)")
+    p.add_argument("--episodes", type=int, default=3, help=f"trials, 1..{MAX_EPISODES} (default 3)")
+    p.add_argument("--seed", type=int, default=0, help="first env seed; trial i uses seed + i (default 0)")
+    p.add_argument("--dataset", type=Path, nargs="+", default=(), help="pour: LeRobot dataset root(s) of demos")
+    p.add_argument("--episode", type=int, default=0, help="pour: the demo episode in each dataset (default 0)")
+    p.add_argument("--prompt-model", type=Path, help="pick: `lfd train prompt` folder (default: embedded)")
+    p.add_argument("--detector", type=Path, help="pick: `lfd train detector` folder (default: embedded)")
+    p.add_argument("--cvrzs", type=Path, help="pick: root of `lfd train cvrzs` folders (default: embedded)")
+    p.add_argument("--target", help="pick: the object to ask for (default: drawn from each trial's seed)")
+    p.add_argument("--checkpoint", type=Path, help="lerobot: a pretrained_model folder of lerobot-train")
+    p.add_argument("--device", default="cpu", help="lerobot: torch device (default cpu)")
+    p.add_argument("--max-steps", type=int, default=None, help="control steps before a trial is cut (env default)")
+    p.add_argument("--rerun-dir", type=Path, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
+    p.add_argument("--out", type=Path, help="results stem: OUT.md, OUT.json (default eval/results/run_<task>_<policy>)")
+    p.add_argument("--list", action="store_true", help="list the tasks and the policies each can run, then exit")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _list() -> int:
+    from lfd.policies import POLICIES
+
+    for name in POLICIES.names():
+        e = POLICIES.get(name)
+        print(f"{name:11s} tasks: {', '.join(e.tasks):10s} {e.summary}")
+    return 0
+
+
+def _check(args) -> None:
+    from lfd.errors import LfdUserError
+    from lfd.policies import POLICIES
+
+    if args.task is None or args.policy is None:
+        raise LfdUserError("pass --task and --policy (see `lfd eval run --list`)")
+    POLICIES.get(args.policy)
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        raise LfdUserError(f"--episodes {args.episodes}: must lie in 1..{MAX_EPISODES}")
+    if args.seed < 0:
+        raise LfdUserError(f"--seed {args.seed}: must be >= 0")
+    if args.max_steps is not None and not 1 <= args.max_steps <= 100_000:
+        raise LfdUserError(f"--max-steps {args.max_steps}: must lie in 1..100000")
+    for root in args.dataset:
+        if not (root / "meta" / "info.json").is_file():
+            raise LfdUserError(f"--dataset {root}: not a LeRobot dataset root (no meta/info.json); "
+                               "build one with `lfd dataset build`")
+
+
+def env_kwargs(args) -> dict:
+    """The scene a run asks for: pour from its first demo, pick from --target."""
+    from lfd.errors import LfdUserError
+
+    out: dict = {} if args.max_steps is None else {"max_episode_steps": args.max_steps}
+    if args.task == "pick":
+        from lfd.sim.objects import ONESHOT9
+
+        if args.target is not None and args.target not in ONESHOT9:
+            raise LfdUserError(f"--target {args.target}: choose one of {', '.join(ONESHOT9)}")
+        return {**out, "target": args.target}
+    if not args.dataset:
+        return out
+    from lfd.eval.pour import demo_choice, env_kwargs_for
+    from lfd.policies.pour import load_demo
+
+    demo = load_demo(args.dataset[0], args.episode)
+    return {**env_kwargs_for(demo, *demo_choice(args.dataset[0], args.episode)), **out}
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.list:
+        return _list()
+    _check(args)
+    from lfd.eval.report import trials_page, write_report
+    from lfd.eval.runner import Episode, run_trials
+    from lfd.policies import PolicyOptions
+
+    opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
+                         args.checkpoint, args.device)
+    out = args.out or Path(f"eval/results/run_{args.task}_{args.policy}")
+    command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    episodes = [Episode(args.seed + i) for i in range(args.episodes)]
+    trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs(args), rerun_dir=args.rerun_dir,
+                        progress=not args.no_progress)
+    body, payload = trials_page(trials)
+    md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command, body, payload)
+    ok = sum(t.success for t in trials)
+    print(f"success {ok}/{len(trials)} ({100 * ok / len(trials):.0f}%) -> {md}, {js}")
+    return 0

@@ -1,0 +1,81 @@
+"""`lerobot`: a LeRobot checkpoint (ACT, diffusion, ... as `lerobot-train` saves it) as an lfd policy.
+
+    from lfd.policies import PolicyOptions, make_policy
+    policy = make_policy("lerobot", env_info, PolicyOptions(checkpoint="outputs/train/act/checkpoints/last/pretrained_model"))
+
+The checkpoint's own pre- and post-processors run around `select_action`, exactly as in
+lerobot-eval: observations become `observation.images.<camera>` (float, [0, 1], CHW) and
+`observation.state` (the 9 joints); its action (8: joint targets and the gripper) goes to the env.
+It looks at every step (`camera_every = 1`) and never finishes by itself: the env's episode
+length ends its trials.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lfd.envs import spec as S
+from lfd.envs.spec import EnvInfo
+from lfd.errors import LfdUserError
+from lfd.policies.base import PolicyOptions, register_policy
+
+
+@dataclass
+class LeRobotReport:
+    checkpoint: str = ""
+    policy_type: str = ""
+    steps: int = 0
+
+
+class LeRobotPolicy:
+    camera_every = 1
+
+    def __init__(self, env_info: EnvInfo, checkpoint: Path, device: str = "cpu") -> None:
+        from lerobot.configs.policies import PreTrainedConfig
+        from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+
+        checkpoint = Path(checkpoint)
+        if not (checkpoint / "config.json").is_file() or not (checkpoint / "model.safetensors").is_file():
+            raise LfdUserError(f"--checkpoint {checkpoint}: not a LeRobot checkpoint (needs config.json and "
+                               "model.safetensors, e.g. outputs/train/X/checkpoints/last/pretrained_model)")
+        cfg = PreTrainedConfig.from_pretrained(checkpoint, local_files_only=True)
+        cfg.device = device
+        self.policy = get_policy_class(cfg.type).from_pretrained(checkpoint, config=cfg, local_files_only=True)
+        self.policy.eval()
+        overrides = {"device_processor": {"device": device}}
+        self.pre, self.post = make_pre_post_processors(cfg, pretrained_path=str(checkpoint),
+                                                       preprocessor_overrides=overrides)
+        self.env_info = env_info
+        self._report = LeRobotReport(str(checkpoint), cfg.type)
+        self._task = ""
+
+    def reset(self, obs: dict, task: str) -> None:
+        self.policy.reset()
+        self._task, self._report.steps = task, 0
+
+    def act(self, obs: dict) -> np.ndarray:
+        import torch
+        from lerobot.envs.utils import preprocess_observation
+
+        batch = preprocess_observation({S.PIXELS: obs[S.PIXELS], S.AGENT_POS: obs[S.AGENT_POS]})
+        batch["task"] = [self._task]
+        with torch.inference_mode():
+            action = self.post(self.policy.select_action(self.pre(batch)))
+        self._report.steps += 1
+        return action[0].detach().cpu().numpy().astype(np.float64)
+
+    def report(self) -> LeRobotReport:
+        return self._report
+
+    def marks(self) -> list:
+        return []
+
+
+@register_policy("lerobot", ("pour", "pick"), "a LeRobot checkpoint (ACT, diffusion, ...) from lerobot-train; "
+                 "--checkpoint DIR (a pretrained_model folder)")
+def make_lerobot(env_info: EnvInfo, opts: PolicyOptions) -> LeRobotPolicy:
+    return LeRobotPolicy(env_info, opts.need("checkpoint", "--checkpoint", "the lerobot policy runs a trained "
+                                             "checkpoint"), opts.device)

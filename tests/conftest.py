@@ -1,4 +1,6 @@
-"""Shared test setup: offscreen GL, the shared menagerie and real-data locations."""
+"""Shared test setup: offscreen GL, the shared menagerie and real-data locations; small real inputs
+made once per session (a recorded pour demo as a LeRobot dataset, tiny untrained LeRobot ACT
+checkpoints shaped for each task's observations)."""
 
 from __future__ import annotations
 
@@ -31,3 +33,51 @@ def venv_tool(name: str) -> str:
 
     path = Path(sys.executable).parent / name
     return str(path) if path.exists() else (shutil.which(name) or name)
+
+CAMERAS = {"pour": ("front", 240, 320), "pick": ("top", 480, 640)}
+
+
+@pytest.fixture(scope="session")
+def pour_dataset(tmp_path_factory):
+    """A 6 s scripted pour (seed 4, 320x240, cup_small -> cup_large, beads) built into a dataset."""
+    from lfd.datasets.build import build_dataset
+    from lfd.datasets.extract import ExtractOptions
+    from lfd.sim.camera import CameraConfig
+    from lfd.sim.record import record_demo
+
+    root = tmp_path_factory.mktemp("pour")
+    record_demo(root / "demo", seed=4, duration=6.0, source="cup_small", target="cup_large", material="beads",
+                camera=CameraConfig(width=320, height=240))
+    build_dataset([root / "demo"], root / "ds", repo_id="lfd/ds", opts=ExtractOptions(hands=False))
+    return root / "ds"
+
+
+def tiny_act(out, camera: str, h: int, w: int):
+    """An untrained ACT (32-wide, one layer each, chunks of 10) saved as lerobot-train saves one."""
+    import torch
+    from lerobot.configs import FeatureType, PolicyFeature
+    from lerobot.policies.act.configuration_act import ACTConfig
+    from lerobot.policies.act.modeling_act import ACTPolicy
+    from lerobot.policies.factory import make_pre_post_processors
+
+    torch.manual_seed(0)
+    image = f"observation.images.{camera}"
+    cfg = ACTConfig(input_features={image: PolicyFeature(FeatureType.VISUAL, (3, h, w)),
+                                    "observation.state": PolicyFeature(FeatureType.STATE, (9,))},
+                    output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))},
+                    chunk_size=10, n_action_steps=10, dim_model=32, n_heads=2, dim_feedforward=64, n_encoder_layers=1,
+                    n_decoder_layers=1, n_vae_encoder_layers=1, latent_dim=8, pretrained_backbone_weights=None,
+                    device="cpu", push_to_hub=False)
+    stats = {"observation.state": {"mean": torch.zeros(9), "std": torch.ones(9)},
+             "action": {"mean": torch.zeros(8), "std": torch.ones(8)},
+             image: {"mean": torch.full((3, 1, 1), 0.5), "std": torch.full((3, 1, 1), 0.25)}}
+    pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
+    for part in (ACTPolicy(cfg), pre, post):
+        part.save_pretrained(out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def act_checkpoints(tmp_path_factory):
+    root = tmp_path_factory.mktemp("act")
+    return {task: tiny_act(root / task, *cam) for task, cam in CAMERAS.items()}

@@ -165,7 +165,7 @@ class PickEnv(PandaEnv):
         return {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
 
     def _truth(self) -> dict[str, Any]:
-        return {"target": self._target, "target_pos": self._data.xpos[self._target_id].copy(),
+        return {"target": self._target, "prompt": self._prompt, "target_pos": self._data.xpos[self._target_id].copy(),
                 "objects": [p.name for p in self._placements],
                 "placements": [(p.name, float(p.xy[0]), float(p.xy[1]), float(p.yaw)) for p in self._placements]}
 

@@ -83,10 +83,13 @@ class PickMeter:
         return {}, {"target": info["target_pos"]}
 
     def finish(self, info: dict, report) -> tuple[bool, str, PickMetrics]:
+        from lfd.policies.cvrzs_pick import PickReport
+
         names, target = list(self.first["objects"]), self.first["target"]
-        owner = box_owner(self.first["object_mask"], owner_window(report), names)
-        r = report
-        m = PickMetrics(target, len(names), r.prompt, names, r.object, r.status, round(r.det_conf, 4), owner,
+        # a policy that reports no perception (a learned one) is taken to have gone for the target
+        r = report if isinstance(report, PickReport) else PickReport(status="ok", object=target)
+        owner = box_owner(self.first["object_mask"], owner_window(r), names)
+        m = PickMetrics(target, len(names), r.prompt or self.first.get("prompt", ""), names, r.object, r.status, round(r.det_conf, 4), owner,
                         round(r.spread_px, 3), round(r.spread_deg, 3),
                         None if r.grasp_px is None else np.round(r.grasp_px, 3).tolist(),
                         self._grasp_error_mm(r), r.worst_ik, self.lifted)

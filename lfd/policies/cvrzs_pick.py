@@ -100,14 +100,18 @@ class CvrzsPick:
         self._n_land = int(round(LAND_S / env_info.control_dt))
         self._report, self._marks, self._waypoints = PickReport(), [], []
 
-    def reset(self, obs: dict, task: str) -> None:
+    def _perceive(self, obs: dict, task: str):
+        """Make the planner for this observation's camera (self.policy) and perceive the prompt's object."""
         from lfd.policies.pick import PickPolicy
 
         cal = obs[S.CAMERA][CAMERA]
         self.policy = PickPolicy(self.models, S.camera_from_obs(obs, CAMERA), table_z=float(
             cal["world_from_camera"][2, 3] - cal["base_from_camera"][2, 3]), cfg=self.cfg)   # the base's height
-        rgb, ee = obs[S.PIXELS][CAMERA], obs[S.EE_POSE]
-        seen = self.policy.perceive(rgb, task)
+        return self.policy.perceive(obs[S.PIXELS][CAMERA], task)
+
+    def reset(self, obs: dict, task: str) -> None:
+        ee = obs[S.EE_POSE]
+        seen = self._perceive(obs, task)
         ok = seen.status == "ok" and seen.object is not None
         self._waypoints = self.policy.plan(seen, ee[:3, 3]) if ok else []
         self._report = self._perceived(seen)

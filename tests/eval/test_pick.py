@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from lfd.eval import pick as E
-from lfd.policies.pick import Perception, PickPolicy
+from lfd.policies.cvrzs_pick import CvrzsPick, PickReport
+from lfd.policies.pick import Perception, PickPolicy, default_models
 from lfd.sim.scenes.pick import _corners, _footprint, rectangles_overlap, random_placements
 from lfd.sim.scenes.workspace import WORKSPACE_CENTRE, WORKSPACE_HALF
 
@@ -42,43 +43,67 @@ def test_rectangle_overlap_test():
     assert not rectangles_overlap(sq, _corners(np.array([2.3, 2.3]), (1.0, 1.0), np.pi / 4))
 
 
-def _true_perception(scene, target):
-    """The sim's true grasp drawn as the policy would have seen it (an oracle for the executor)."""
-    from lfd.perception.grasp import tips_to_grasp
-    from lfd.sim.scenes.workspace import _world_tips, project_px, top_camera
+class _Oracle(CvrzsPick):
+    """The pick executor fed the sim's true grasp and camera: executor and gripper physics alone."""
 
-    p = next(p for p in scene.placements if p.name == target)
-    tips = project_px(top_camera(), _world_tips(p))
-    return Perception("oracle", "ok", target, 1.0, grasp_px=np.array(tips_to_grasp(tips[0], tips[1]), float))
+    def __init__(self, env_info, placements):
+        super().__init__(env_info, None)
+        self.placements = placements
+
+    def _perceive(self, obs, task):
+        from lfd.perception.grasp import tips_to_grasp
+        from lfd.sim.scenes import TABLE_HEIGHT
+        from lfd.sim.scenes.workspace import Placement, _world_tips, project_px, top_camera
+
+        target = self.placements[0]
+        tips = project_px(top_camera(), _world_tips(Placement(target[0], target[1:3], target[3])))
+        self.policy = PickPolicy(None, top_camera().camera(), TABLE_HEIGHT)
+        return Perception("oracle", "ok", target[0], 1.0, grasp_px=np.array(tips_to_grasp(tips[0], tips[1]), float))
 
 
 @pytest.mark.parametrize("target", ["pen", "nut", "screwdriver"])
 def test_true_grasp_puts_the_object_in_the_bin(target):
     """Executor and gripper physics on their own: the true grasp, exact camera, must succeed."""
-    from lfd.sim.calibration import CameraCalibration, true_camera
-    from lfd.sim.scenes.pick import in_bin
-    from lfd.sim.scenes.workspace import top_camera
+    import lfd.envs
 
-    K, T = true_camera(top_camera())
-    policy = PickPolicy(None, CameraCalibration(K, np.zeros(5), T, 0.0, (0, 0)))
-    spec = E.TrialSpec(target, E.trial_seed(0, target, 0))
-    scene, model, data, ctl = E.setup_trial(spec)
-    out = E.execute(model, data, ctl, policy.plan(_true_perception(scene, target), E.tcp(ctl)[0]), target)
-    assert not out["unreachable"] and out["lifted"]
-    assert in_bin(data.xpos[model.body(target).id])
+    from lfd.eval.runner import TASKS, Episode, run_trial
+
+    env = lfd.envs.make("pick", camera_every=0)
+    seed = E.trial_seed(0, target, 0)
+    _, info = env.reset(seed=seed, options={"target": target})
+    trial = run_trial(env, _Oracle(env.unwrapped.env_info, info["placements"]), "oracle",
+                      Episode(seed, {"target": target}), TASKS.get("pick"))
+    env.close()
+    assert not trial.report.unreachable and trial.metrics.lifted
+    assert trial.success and trial.reason == "ok"
 
 
 def test_failure_reasons_in_order():
-    out = {"unreachable": False, "lifted": False}
-    seen = Perception("take the pen", "rejected_prompt")
-    assert E.failure_reason(seen, None, "pen", out) == "prompt rejected"
-    assert E.failure_reason(Perception("p", "ok", "spoon"), "spoon", "pen", out) == "wrong object"
-    assert E.failure_reason(Perception("p", "ok", "pen"), "spoon", "pen", out) == "wrong object"
-    assert E.failure_reason(Perception("p", "not_detected", "pen"), None, "pen", out) == "not detected"
-    assert E.failure_reason(Perception("p", "refused", "pen"), "pen", "pen", out) == "refused"
-    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "unreachable": True}) == "unreachable"
-    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", out) == "grasp missed"
-    assert E.failure_reason(Perception("p", "ok", "pen"), "pen", "pen", {**out, "lifted": True}) == "slipped"
+    mask = np.full((4, 4), -1, np.int16)
+    info = {"target": "pen", "objects": ["pen", "spoon"], "object_mask": mask, "target_pos": np.zeros(3),
+            "placements": [("pen", 0.4, 0.0, 0.0), ("spoon", 0.5, 0.0, 0.0)]}
+    meter = E.PickMeter(info)
+
+    def reason(status, seen="pen", owner=None, **kw):
+        return meter._reason(PickReport("p", status, seen, **kw), owner, "pen")
+
+    assert reason("rejected_prompt", None) == "prompt rejected"
+    assert reason("ok", "spoon", "spoon") == "wrong object"
+    assert reason("ok", "pen", "spoon") == "wrong object"
+    assert reason("not_detected") == "not detected"
+    assert reason("refused", owner="pen") == "refused"
+    assert reason("ok", owner="pen", unreachable=True) == "unreachable"
+    assert reason("ok", owner="pen") == "grasp missed"
+    meter.lifted = True
+    assert reason("ok", owner="pen") == "slipped"
+
+
+def test_box_owner_counts_the_truth_mask():
+    mask = np.full((10, 10), -1, np.int16)
+    mask[2:5, 2:5], mask[6:9, 6:9] = 0, 1
+    assert E.box_owner(mask, np.array([0, 0, 5, 5]), ["pen", "nut"]) == "pen"
+    assert E.box_owner(mask, np.array([5, 5, 10, 10]), ["pen", "nut"]) == "nut"
+    assert E.box_owner(mask, np.array([0, 6, 4, 10]), ["pen", "nut"]) is None
 
 
 @pytest.mark.slow
@@ -86,7 +111,7 @@ def test_one_full_trial_with_the_default_models(tmp_path):
     """prompt -> detector -> CVR-ZS -> calibrated camera -> Panda -> bin, logged to a valid .rrd."""
     from tests.conftest import venv_tool
 
-    models = E.default_models()
+    models = default_models()
     result = E.evaluate_pick(["pen"], trials=1, seed=0, prompt_dir=models["prompt"],
                              detector_dir=models["detector"], cvrzs_root=models["cvrzs"], rerun_dir=tmp_path)
     row = result["rows"][0]
@@ -94,7 +119,7 @@ def test_one_full_trial_with_the_default_models(tmp_path):
     assert row["success"] and row["reason"] == "ok", row      # seed 0: the embedded models pick it
     err = result["calibration"]["errors"]
     assert err["focal_rel_error"] < 0.01 and err["position_error_m"] < 0.005   # the issue's calibration bar
-    rrd = list(tmp_path.glob("pick_pen_*.rrd"))
+    rrd = list(tmp_path.glob("pick_*pen_*.rrd"))
     assert len(rrd) == 1
     subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd[0])], check=True, capture_output=True)
     md, js = E.write_results(result, tmp_path / "pick", "lfd eval pick --default-models --trials 1")
@@ -109,7 +134,7 @@ def test_embedded_models_load_and_name_what_they_lack(capsys):
     from lfd.cli.main import main
     from lfd.models.grasp_regressor import GraspCVRZS
 
-    m = E.default_models()
+    m = default_models()
     assert json.loads((m["detector"] / "config.json").read_text())["backend"] == "tiny"
     assert len(GraspCVRZS.load(m["cvrzs"] / "pen").ensemble.members) == 5
     assert main(["eval", "pick", "--default-models", "--objects", "nut", "--trials", "1"]) == 2

@@ -145,11 +145,9 @@ class OneShotRenders:
 
 
 def project_px(cam: CameraConfig, points: np.ndarray) -> np.ndarray:
-    """World points (N, 3) -> continuous pixels (N, 2), corner origin (OpenCV centre + 0.5)."""
-    T = np.linalg.inv(cam.world_from_camera)
-    p = np.asarray(points, float) @ T[:3, :3].T + T[:3, 3]
-    K = cam.K
-    return np.stack([K[0, 0] * p[:, 0] / p[:, 2] + K[0, 2], K[1, 1] * p[:, 1] / p[:, 2] + K[1, 2]], 1) + 0.5
+    """World points (N, 3) -> continuous pixels (N, 2), corner origin (OpenCV centre + 0.5), of
+    the sim's true camera (lfd.geometry.camera.Camera.project_px)."""
+    return cam.camera().project_px(points)
 
 
 def _world_tips(p: Placement) -> np.ndarray:

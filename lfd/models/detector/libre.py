@@ -19,7 +19,7 @@ import numpy as np
 
 from lfd.errors import LfdUserError
 
-from .backends import BACKENDS, WEIGHTS_FILE, write_meta
+from .base import BACKENDS, WEIGHTS_FILE, write_meta
 from .config import DetectorConfig
 from .data import DataCard
 

@@ -34,7 +34,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from .backends import BACKENDS, WEIGHTS_FILE, write_meta
+from .base import BACKENDS, WEIGHTS_FILE, write_meta
 from .config import DetectorConfig
 from .data import DataCard, label_path_for, letterbox, read_image, read_labels
 

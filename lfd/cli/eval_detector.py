@@ -55,8 +55,10 @@ def run(args: argparse.Namespace) -> int:
                "budget": {k: meta["config"].get(k) for k in ("cpu_budget_min", "time_budget_min", "threads")},
                "training": {**meta.get("timing", {}), **{k: v for k, v in meta.get("train", {}).items() if k != "history"}},
                "confusion_matrix": report.confusion.tolist(), "plots": {k: p.name for k, p in plots.items()}}
-    (out / "metrics.json").write_text(json.dumps(summary, indent=2))
-    (out / "metrics.md").write_text(markdown(summary, report.names, _command(args, data, conf, out)))
+    from lfd.eval.report import write_report
+
+    write_report(out / "metrics", f"Detector evaluation: {Path(summary['data']).parent.name} ({summary['split']} split)",
+                 _command(args, data, conf, out), markdown(summary, report.names), summary)
     print(f"mAP50 {report.map50:.4f}  mAP50-95 {report.map50_95:.4f}  P {report.precision:.4f}  "
           f"R {report.recall:.4f}  false absence {report.false_absence:.4f}  false presence "
           f"{report.false_presence:.4f} (conf {conf:g})  -> {out}")
@@ -72,17 +74,13 @@ def _command(args: argparse.Namespace, data, conf: float, out: Path) -> str:
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def markdown(s: dict, names: list[str], cmd: str) -> str:
+def markdown(s: dict, names: list[str]) -> str:
     t = s["training"]
     budget = (f"{t.get('cpu_seconds', 0) / 60:.1f} CPU-minutes ({t.get('wall_seconds', 0) / 60:.1f} min wall), "
               f"{t.get('train_images', '?')} training images, {t.get('steps', '?')} steps") if t else "not recorded"
     rows = "\n".join(f"| {n} | {_f(s['per_class'][n]['ap50'])} | {_f(s['per_class'][n]['ap50_95'])} |" for n in names)
     c = s["counts"]
-    return f"""# Detector evaluation: {Path(s['data']).parent.name} ({s['split']} split)
-
-Regenerate: `{cmd}`
-
-Model `{s['model']}` (backend `{s['backend']}`, {s['model_name']}, input {s['input_wh'][0]}x{s['input_wh'][1]} px);
+    return f"""Model `{s['model']}` (backend `{s['backend']}`, {s['model_name']}, input {s['input_wh'][0]}x{s['input_wh'][1]} px);
 training from scratch: {budget}; budget {_budget(s['budget'])}.
 
 | metric | value |

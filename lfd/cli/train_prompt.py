@@ -80,7 +80,6 @@ class PromptRecipe:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
     import time
 
     from lfd.models.prompt import evaluate_prompts, train_prompt_classifier
@@ -93,9 +92,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"held-out paraphrases: accuracy {metrics['accuracy']:.3f} ({metrics['n_known']}); unknown objects "
           f"rejected {metrics['unknown_rejected']:.3f} ({metrics['n_unknown']}) at threshold {cfg.threshold:g} -> {args.out}")
     if args.results is not None:
-        args.results.parent.mkdir(parents=True, exist_ok=True)
-        args.results.with_suffix(".json").write_text(json.dumps({"config": dataclasses.asdict(cfg), **metrics}, indent=2))
-        args.results.with_suffix(".md").write_text(markdown(cfg, metrics, _command(args)))
+        from lfd.eval.report import write_report
+
+        write_report(args.results.with_suffix(""), f"Prompt classifier: {len(cfg.objects)} objects ({cfg.encoder} encoder)",
+                     _command(args), markdown(cfg, metrics), {"config": dataclasses.asdict(cfg), **metrics})
     return 0
 
 
@@ -117,15 +117,11 @@ def _command(args: argparse.Namespace) -> str:
     return " ".join(shlex.quote(p) for p in parts)
 
 
-def markdown(cfg, m: dict, cmd: str) -> str:
+def markdown(cfg, m: dict) -> str:
     sweep = "\n".join(f"| {s['threshold']:g} | {s['accuracy']:.4f} | {s['unknown_rejected']:.4f} |" for s in m["sweep"])
     t = m["train"]
     leaked = "\n".join(f"- {x}" for x in m["accepted_unknown"][:10]) or "- none"
-    return f"""# Prompt classifier: {len(cfg.objects)} objects ({cfg.encoder} encoder)
-
-Regenerate: `{cmd}`
-
-Objects: {', '.join(cfg.objects)}.  Head {cfg.encoder} -> {cfg.hidden} -> {len(cfg.objects)} (seed 003 §3.2), trained on
+    return f"""Objects: {', '.join(cfg.objects)}.  Head {cfg.encoder} -> {cfg.hidden} -> {len(cfg.objects)} (seed 003 §3.2), trained on
 {t['known']} template sentences of the objects ({t['templates']} templates) and {t['distractor']} of unregistered
 distractor objects (uniform target); {t['seconds']:.0f} s wall-clock on the shared 2-core CPU, encoding included.
 

@@ -40,7 +40,7 @@ def test_eval_writes_metrics_plots_and_the_command(trained, tmp_path):
         assert (out / f"{png}.png").read_bytes()[:4] == b"\x89PNG"
     assert (out / "predictions.jpg").read_bytes()[:2] == b"\xff\xd8"
     md = (out / "metrics.md").read_text()
-    assert "Regenerate: `lfd eval detector --model" in md and "| mAP50 |" in md
+    assert "Regenerate with:\n\n    lfd eval detector --model" in md and "| mAP50 |" in md
 
 
 def test_predict_without_prompt_draws_detections(trained, tmp_path, capsys):

@@ -28,7 +28,7 @@ def test_train_prompt_writes_folder_and_results(models):
     meta = json.loads((root / "prompt" / "config.json").read_text())
     assert meta["config"]["objects"] == list(NAMES) and "accuracy" in meta["metrics"]
     md = (root / "results" / "prompt_small.md").read_text()
-    assert "Regenerate: `lfd train prompt" in md
+    assert "Regenerate with:\n\n    lfd train prompt" in md
     assert json.loads((root / "results" / "prompt_small.json").read_text())["n_known"] == 3 * 25
 
 

@@ -27,6 +27,7 @@ def test_every_task_has_an_env_and_a_task_module_and_one_trial_loop():
     assert set(lfd.envs.ENVS.names()) == set(TASKS.names())
     for task in TASKS.names():
         assert (REPO / "lfd" / "envs" / f"{task}.py").is_file() and (REPO / "lfd" / "eval" / f"{task}.py").is_file()
-    loops = [p.relative_to(REPO) for p in (REPO / "lfd").rglob("*.py")
-             if "while (action := policy.act(obs)) is not None" in p.read_text()]
-    assert [str(p) for p in loops] == ["lfd/eval/runner.py"]
+    loops = sorted({str(p.relative_to(REPO)) for p in (REPO / "lfd").rglob("*.py")
+                    for node in ast.walk(ast.parse(p.read_text())) if isinstance(node, (ast.While, ast.For))
+                    and any(isinstance(c, ast.Call) and getattr(c.func, "attr", "") == "act" for c in ast.walk(node))})
+    assert loops == ["lfd/eval/runner.py"], f"a trial loop outside the runner: {loops}"

@@ -1,1 +1,1 @@
-"""Pure geometry: transforms, back-projection, cylinders, rotations (numpy in, numpy out)."""
+"""Pure geometry: transforms, back-projection, cylinders, rotations, crops, minimum-jerk timing (numpy in, numpy out)."""

@@ -138,11 +138,55 @@ def test_module_level_imports_form_no_cycle():
     assert not cycles, "import cycles among lfd modules:\n" + "\n".join(cycles)
 
 
+CHILDREN = r"""
+import importlib, json, os, sys, traceback
+for mod in json.loads(sys.argv[1]):          # third-party modules lfd imports at module level
+    try:
+        importlib.import_module(mod)
+    except Exception:
+        pass
+failed = {}
+for name in json.loads(sys.argv[2]):
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:                             # a child with no lfd module loaded yet
+        os.close(r)
+        try:
+            importlib.import_module(name)
+            code = 0
+        except BaseException:
+            os.write(w, traceback.format_exc()[-2000:].encode())
+            code = 1
+        os._exit(code)
+    os.close(w)
+    msg = b"".join(iter(lambda: os.read(r, 65536), b""))
+    os.close(r)
+    if os.waitpid(pid, 0)[1] != 0:
+        failed[name] = msg.decode(errors="replace")
+print(json.dumps(failed))
+"""
+
+
+def _third_party() -> list[str]:
+    """Top-level names of the non-lfd modules that lfd modules import when imported."""
+    out = set()
+    for path in MODULES.values():
+        for node in _runs_at_import(ast.parse(path.read_text(), str(path)).body):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module and not node.level else []
+            out |= {n.split(".")[0] for n in names if n.split(".")[0] not in ("lfd", "__future__")}
+    return sorted(out)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(MODULES))
-def test_module_imports_alone_in_a_fresh_interpreter(name):
-    """A fresh interpreter per module, since a cycle fails only when one of its modules is imported
-    first.  Marked slow: 138 modules took 77 s on two busy cores, most of it torch and lerobot."""
-    r = subprocess.run([sys.executable, "-c", f"import {name}"], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300)
-    assert r.returncode == 0, f"import {name} failed:\n{r.stderr[-3000:]}"
+def test_every_module_imports_alone():
+    """Each lfd module imported first, in a child forked from an interpreter that has loaded the
+    third-party libraries lfd uses but no lfd module (a cycle fails only when one of its modules
+    is imported first; forking saves each child the interpreter's start and torch's import)."""
+    import json
+
+    r = subprocess.run([sys.executable, "-c", CHILDREN, json.dumps(_third_party()), json.dumps(sorted(MODULES))],
+                       cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    failed = json.loads(r.stdout.strip().splitlines()[-1])
+    assert not failed, "\n".join(f"import {n} failed:\n{m}" for n, m in failed.items())

@@ -96,6 +96,15 @@ def env_kwargs(args) -> dict:
     return {**env_kwargs_for(demo, *demo_choice(args.dataset[0], args.episode)), **out}
 
 
+def meter_kwargs(args) -> dict:
+    """Pour: the first demo's source path is the DTW reference of every policy."""
+    if args.task != "pour" or not args.dataset:
+        return {}
+    from lfd.policies.pour import load_demo
+
+    return {"demo_path": load_demo(args.dataset[0], args.episode).path_from_target()}
+
+
 def run(args: argparse.Namespace) -> int:
     if args.list:
         return _list()
@@ -110,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     episodes = [Episode(args.seed + i) for i in range(args.episodes)]
     trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs(args), rerun_dir=args.rerun_dir,
-                        progress=not args.no_progress)
+                        progress=not args.no_progress, meter_kwargs=meter_kwargs(args))
     body, payload = trials_page(trials)
     md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command, body, payload)
     ok = sum(t.success for t in trials)

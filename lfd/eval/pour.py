@@ -47,8 +47,11 @@ class PourMetrics:
 
 
 class PourMeter:
-    def __init__(self, info: dict, expected: float = 1.0) -> None:
-        self.first, self.expected = info, expected
+    """`demo_path`: the DTW reference (the demo's source path, xy from its target) for policies
+    whose report does not carry the demo they followed."""
+
+    def __init__(self, info: dict, expected: float = 1.0, demo_path: np.ndarray | None = None) -> None:
+        self.first, self.expected, self.demo_path = info, expected, demo_path
         self.n = int(info["n_material"])
         self.counts: list[dict] = []
         self.centres: list[np.ndarray] = []
@@ -81,6 +84,7 @@ class PourMeter:
 
     def _dtw(self, report) -> float | None:
         demo = getattr(report, "demo_path", None)
+        demo = self.demo_path if demo is None else demo
         if demo is None:
             return None
         span = getattr(report, "replay_span", None) or (0, len(self.centres))

@@ -92,7 +92,7 @@ class Meter(Protocol):
 class TaskHooks:
     """A task's part of the runner: its meter and how often to log a step to rerun (~10 Hz)."""
     name: str
-    meter: Callable[[dict], Meter]      # built from the reset's info
+    meter: Callable[..., Meter]         # built from the reset's info (and the run's meter_kwargs)
     log_every: int = 3
 
 
@@ -105,11 +105,13 @@ def make_env(task: str, **env_kwargs):
     return E.make(task, **env_kwargs)
 
 
-def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: Path | None = None) -> Trial:
-    """One seeded trial on `env` (a gymnasium env of lfd.envs) with `policy`."""
+def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: Path | None = None,
+              meter_kwargs: dict | None = None) -> Trial:
+    """One seeded trial on `env` (a gymnasium env of lfd.envs) with `policy`; `meter_kwargs` go to
+    the task's meter (e.g. the pour's demo path, the DTW reference of a policy that reports none)."""
     t0 = time.process_time()
     obs, info = env.reset(seed=episode.seed, options=dict(episode.options))
-    meter = hooks.meter(info)
+    meter = hooks.meter(info, **(meter_kwargs or {}))
     policy.reset(obs, env.unwrapped.task_description)
     rec = _recorder(rrd, hooks.name, name, obs, policy)
     k = 0
@@ -142,7 +144,8 @@ def _recorder(rrd, task: str, policy: str, obs: dict, p):
 
 def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None, *, env_kwargs: dict | None = None,
                rerun_dir: str | Path | None = None, progress: bool = False,
-               on_trial: Callable[[list[Trial]], None] | None = None, policy_obj=None) -> list[Trial]:
+               on_trial: Callable[[list[Trial]], None] | None = None, policy_obj=None,
+               meter_kwargs: dict | None = None) -> list[Trial]:
     """Every episode with one env and one policy (`policy` a POLICIES name; `policy_obj` an
     already built policy under that name).  `on_trial` gets the rows so far after each trial, so
     a run cut short keeps what it measured."""
@@ -159,7 +162,7 @@ def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None
         env.unwrapped.camera_every = policy_obj.camera_every   # frames only as often as the policy looks
         for ep in tqdm(episodes, desc=f"eval {task} {policy}", disable=not progress):
             rrd = None if rerun_dir is None else Path(rerun_dir) / f"{task}_{policy}_{ep.stem}.rrd"
-            trials.append(run_trial(env, policy_obj, policy, ep, hooks, rrd))
+            trials.append(run_trial(env, policy_obj, policy, ep, hooks, rrd, meter_kwargs))
             if on_trial is not None:
                 on_trial(trials)
     finally:

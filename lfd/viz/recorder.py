@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +45,7 @@ class TrialRecorder:
         self.rr, self.path = rr, Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._tmp = self.path.with_name(f".{self.path.name}.partial")
-        self.rec = rr.RecordingStream(app_id)
+        self.rec = rr.RecordingStream(re.sub(r"[^A-Za-z0-9_-]", "_", app_id))   # rerun's entry-name rule
         self.rec.save(str(self._tmp))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._tcp: list[np.ndarray] = []

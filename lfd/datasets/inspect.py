@@ -17,14 +17,9 @@ from lfd.errors import LfdUserError
 
 
 def _load(root: Path):
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from lfd.datasets.local import open_dataset
 
-    info = root / "meta" / "info.json"
-    if not info.is_file():
-        raise LfdUserError(f"{root}: not a LeRobot dataset (no meta/info.json); build one with `lfd dataset build`")
-    repo_id = json.loads((root / "meta" / "lfd_build.json").read_text())["plan"]["repo_id"] \
-        if (root / "meta" / "lfd_build.json").is_file() else f"local/{root.name}"
-    return LeRobotDataset(repo_id, root=root, video_backend="pyav")
+    return open_dataset(root)
 
 
 def dataset_info(root: str | Path) -> dict:
@@ -49,7 +44,11 @@ def _video_frames(path: Path) -> int:
 
 def validate_dataset(root: str | Path) -> list[str]:
     """Schema, frame counts against the videos, monotonic timestamps, finite values, calibration."""
+    from lfd.datasets.local import missing_files
+
     root = Path(root)
+    if (root / "meta" / "info.json").is_file() and (missing := missing_files(root)):
+        return [f"{m}: missing or unreadable" for m in missing]   # damage is a finding, not a Hub download
     ds = _load(root)
     problems: list[str] = []
     data = ds.hf_dataset.with_format("numpy")

@@ -73,13 +73,12 @@ def _cyl(c: ContainerState) -> Cyl:
 
 def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) -> DemoRef:
     """State of frame 0, actions and the first RGB frame of one episode of an lfd dataset."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     from lfd import constants as C
     from lfd.datasets.calibration import read_dataset_calibration
+    from lfd.datasets.local import open_dataset
 
     root = Path(root)
-    ds = LeRobotDataset(repo_id or f"lfd/{root.name}", root=root, video_backend="pyav", episodes=[episode])
+    ds = open_dataset(root, episodes=[episode], repo_id=repo_id or f"lfd/{root.name}")
     h = ds.hf_dataset.with_format("numpy")
     ep = np.asarray(h["episode_index"]) == episode
     state = np.stack(h[C.OBS_STATE])[ep]    # (T, 18)

@@ -101,17 +101,17 @@ def _decode(ds, episode: int, timestamps: np.ndarray, depth: bool) -> dict:
 def log_episode(root: str | Path, episode: int, save: str | Path | None = None, spawn: bool = False) -> int:
     """Log `episode` of the dataset at `root`; returns the number of frames logged."""
     import rerun as rr
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from lfd.datasets.calibration import read_dataset_calibration
     from lfd.datasets.inspect import _load
+    from lfd.datasets.local import open_dataset
 
     ds = _load(Path(root))
     if not 0 <= episode < ds.meta.total_episodes:
         from lfd.errors import LfdUserError
 
         raise LfdUserError(f"{root}: --episode {episode} out of range; the dataset has {ds.meta.total_episodes}")
-    ds = LeRobotDataset(ds.repo_id, root=root, episodes=[episode], video_backend="pyav")
+    ds = open_dataset(root, episodes=[episode], repo_id=ds.repo_id)
     cal = read_dataset_calibration(root, episode).get(C.CAMERA_NAME)
     rr.init(f"lfd-{Path(root).name}-episode-{episode}", spawn=spawn)
     if save:

@@ -19,7 +19,7 @@ def test_demo_end_to_end(tmp_path, capsys):
     assert str(out / "episode_0.rrd") in printed
     verify = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(out / "episode_0.rrd")], capture_output=True)
     assert verify.returncode == 0
-    picks = list((out / "pick").glob("pick_pen_*.rrd"))
+    picks = list((out / "pick").glob("pick_*pen_*.rrd"))
     assert len(picks) == 1 and (out / "pick" / "pick.md").is_file() and "picking the pen" in printed
     assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(picks[0])], capture_output=True).returncode == 0
     assert main(["demo", "--out", str(out), "--duration", "3"]) == 0  # replaces its own earlier output

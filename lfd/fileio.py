@@ -1,4 +1,4 @@
-"""Writing files whole or not at all."""
+"""Writing files whole or not at all, and where lfd keeps its cache."""
 
 from __future__ import annotations
 
@@ -19,3 +19,15 @@ def atomic_write(path: str | Path, data: bytes | str) -> None:
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)
     os.replace(tmp, path)
+
+
+ENV_CACHE = "LFD_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """lfd's user cache folder (not created): `$LFD_CACHE_DIR`, else `$XDG_CACHE_HOME/lfd`, else
+    `~/.cache/lfd`."""
+    if os.environ.get(ENV_CACHE):
+        return Path(os.environ[ENV_CACHE]).expanduser()
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg).expanduser() if xdg else Path.home() / ".cache") / "lfd"

@@ -50,7 +50,7 @@ class PandaEnv(gym.Env):
         self.env_info = S.EnvInfo(self.task, self.substeps * self.timestep, tuple(self.cameras),
                                   tuple(ROBOT_BASE), tuple(PANDA_HOME), depth=self.depth)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.env_info.control_dt)}
-        self.action_space = gym.spaces.Box(-np.pi * 2, np.pi * 2, (len(S.ACTION_NAMES),), np.float64)
+        self.action_space = self._action_space()
         self.observation_space = self._observation_space()
         self._model = self._data = self._ctl = None
         self._frames: dict[str, dict[str, np.ndarray]] = {}
@@ -86,6 +86,15 @@ class PandaEnv(gym.Env):
         raise NotImplementedError
 
     # ---- gymnasium -----------------------------------------------------------------------------
+    def _action_space(self) -> gym.spaces.Box:
+        """The arm's joint ranges (the Panda's description) and the gripper's [0, 1]."""
+        from lfd.sim.panda import ARM_JOINTS
+        from lfd.sim.robots import panda_model
+
+        model = panda_model(self.env_info.robot_base)
+        rng = np.array([model.joint(j).range for j in ARM_JOINTS])
+        return gym.spaces.Box(np.r_[rng[:, 0], 0.0], np.r_[rng[:, 1], 1.0], dtype=np.float64)
+
     def _observation_space(self) -> gym.spaces.Dict:
         box = lambda shape, lo=-np.inf, hi=np.inf, dt=np.float64: gym.spaces.Box(lo, hi, shape, dt)  # noqa: E731
         cal = gym.spaces.Dict({"K": box((3, 3)), "dist": box((5,)), "world_from_camera": box((4, 4)),

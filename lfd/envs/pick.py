@@ -12,7 +12,7 @@ non-overlapping poses on the mat (lfd.sim.scenes.pick.random_placements), settle
 the arm at home and the gripper open; the bin beside the mat, outside the camera's view.  The
 target is `options["target"]`, else the env's `target`, else drawn from the seed.  The prompt is
 one of six phrasings, chosen by the seed.  Control: 100 Hz (5 physics steps of 2 ms).  The top
-camera is calibrated once per process as a user would (checkerboard intrinsics, then hand-eye with
+camera is calibrated once (kept in the lfd cache) as a user would (checkerboard intrinsics, then hand-eye with
 the Panda holding a board: lfd.sim.calibration.calibrate); the observation carries that estimate.
 Success (`info["is_success"]`): the target rests inside the bin.
 """
@@ -74,11 +74,11 @@ def trial_model():
 
 @functools.cache
 def calibration(seed: int = 0):
-    """The top camera as calibrated (lfd.sim.calibration.calibrate), once per process and seed."""
-    from lfd.sim.calibration import calibrate
+    """The top camera as calibrated (lfd.sim.calibration.calibrate_cached), once per seed."""
+    from lfd.sim.calibration import calibrate_cached
     from lfd.sim.scenes.workspace import top_camera
 
-    return calibrate(top_camera(), seed=seed)
+    return calibrate_cached(top_camera(), seed=seed)
 
 
 class PickEnv(PandaEnv):

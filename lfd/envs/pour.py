@@ -8,7 +8,7 @@
 Scene of a seed: the two containers at seeded places (`layout="far"`: the target 0.50-0.56 m from
 the robot base's x, the source nearer; "near": the other way round), at least their rims plus 5 cm
 apart; the material settles in the source for 1 s with the arm held at home.  One front RGB-D
-camera (640x480 by default), calibrated once per process as a user would (`calibration`); the
+camera (640x480 by default), calibrated once (kept in the lfd cache) as a user would (`calibration`); the
 observation carries that estimate, never the simulator's camera.  Control: `control_hz` (default 30, a 30 fps demo's frame rate) as
 the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
 
@@ -56,12 +56,12 @@ def placement(rng: np.random.Generator, source: str, target: str, far: bool) -> 
 def calibration(seed: int = 0):
     """The front camera calibrated as a user would, at the sensor's native NATIVE resolution
     (checkerboard intrinsics, then hand-eye with the Panda holding a board turned to face the
-    camera: lfd.sim.calibration.calibrate), once per process and seed.  At 320 x 240 the hand-eye
+    camera: lfd.sim.calibration.calibrate_cached), once per seed.  At 320 x 240 the hand-eye
     board is ~40 px wide and most of its views are ambiguous for PnP (two poses, equal error)."""
-    from lfd.sim.calibration import calibrate
+    from lfd.sim.calibration import calibrate_cached
     from lfd.sim.camera import CameraConfig
 
-    return calibrate(CameraConfig(width=NATIVE[0], height=NATIVE[1]), seed=seed, n_handeye=HANDEYE_VIEWS)
+    return calibrate_cached(CameraConfig(width=NATIVE[0], height=NATIVE[1]), seed=seed, n_handeye=HANDEYE_VIEWS)
 
 
 class PourEnv(PandaEnv):

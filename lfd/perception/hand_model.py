@@ -30,10 +30,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from lfd.errors import LfdUserError
+from lfd.fileio import ENV_CACHE, cache_dir  # noqa: F401  ENV_CACHE: the variable, named here too
 
 MODEL_FILE = "hand_landmarker.task"
 ENV_MODEL = "LFD_HAND_MODEL"
-ENV_CACHE = "LFD_CACHE_DIR"
 FETCH_COMMAND = "lfd models fetch hands"
 OFFICIAL_URL = ("https://storage.googleapis.com/mediapipe-models/hand_landmarker/hand_landmarker/"
                 "float16/latest/hand_landmarker.task")
@@ -45,14 +45,6 @@ WHEEL_MEMBERS = {
 }
 _ALIGN = 64
 _ZIP_LOCAL_HEADER = 30  # bytes before the name in a zip local file header
-
-
-def cache_dir() -> Path:
-    """lfd's user cache folder (not created)."""
-    if os.environ.get(ENV_CACHE):
-        return Path(os.environ[ENV_CACHE]).expanduser()
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg).expanduser() if xdg else Path.home() / ".cache") / "lfd"
 
 
 def default_model_path() -> Path:

@@ -12,22 +12,9 @@ Frames: world, metres; rotations are world-from-TCP with z the approach and y th
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from lfd.sim.ik import IkChain, solve_ik
-
-
-@functools.cache
-def _panda_model(base: tuple[float, float, float]):
-    import mujoco
-
-    from lfd.sim.robots import attach_panda
-
-    spec = mujoco.MjSpec.from_string('<mujoco><option integrator="implicitfast"/></mujoco>')
-    attach_panda(spec, base)
-    return spec.compile()
 
 
 class ArmKinematics:
@@ -35,8 +22,9 @@ class ArmKinematics:
         import mujoco
 
         from lfd.sim.panda import ARM_JOINTS, HAND_BODY, TCP_OFFSET
+        from lfd.sim.robots import panda_model
 
-        self.model = _panda_model(tuple(float(v) for v in base))
+        self.model = panda_model(tuple(float(v) for v in base))
         self.chain = IkChain.from_joints(self.model, list(ARM_JOINTS), HAND_BODY, TCP_OFFSET)
         self.scratch = mujoco.MjData(self.model)
         self.q_rest = 0.5 * (self.chain.lower + self.chain.upper)   # mid-range: farthest from the limits

@@ -229,6 +229,11 @@ class CameraCalibration:
         return {"K": self.K.tolist(), "dist": self.dist.tolist(), "base_from_camera": self.base_from_camera.tolist(),
                 "rms_px": self.rms_px, "views": list(self.views)}
 
+    @classmethod
+    def from_json(cls, d: dict) -> "CameraCalibration":
+        return cls(np.array(d["K"], float), np.array(d["dist"], float), np.array(d["base_from_camera"], float),
+                   float(d["rms_px"]), tuple(int(v) for v in d["views"]))
+
     def errors(self, camera: CameraConfig) -> dict:
         """Against the sim's truth (reports and tests only)."""
         K, T = true_camera(camera)
@@ -251,3 +256,41 @@ def calibrate(camera: CameraConfig, seed: int = 0, n_intrinsic: int = 15, n_hand
     seen = [(T, c) for im, T in handeye_views(camera, n_handeye, seed) if (c := find_corners(im, HANDEYE_BOARD)) is not None]
     T = camera_in_base([t for t, _ in seen], [c for _, c in seen], HANDEYE_BOARD, K, dist)
     return CameraCalibration(K, dist, T, rms, (len(corners), len(seen)))
+
+
+def _cache_key(camera: CameraConfig, seed: int, n_intrinsic: int, n_handeye: int) -> str:
+    """What a calibration's result depends on: the camera, the seed, the view counts, the code of
+    the procedure and the renderer's and OpenCV's versions."""
+    import dataclasses
+    import hashlib
+    import json
+    from pathlib import Path
+
+    import cv2
+    import mujoco
+
+    h = hashlib.sha256(json.dumps([dataclasses.asdict(camera), seed, n_intrinsic, n_handeye, mujoco.__version__,
+                                   cv2.__version__]).encode())
+    here = Path(__file__).resolve()
+    for src in sorted([here, here.with_name("calibration_target.py"), *(here.parents[1] / "calibration").glob("*.py")]):
+        h.update(src.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def calibrate_cached(camera: CameraConfig, seed: int = 0, n_intrinsic: int = 15, n_handeye: int = 24) -> CameraCalibration:
+    """`calibrate`, kept in the lfd cache (`calibration/<key>.json`): the same inputs and code give
+    the same estimate, so a later process reads it (bit for bit) instead of rendering and solving
+    again (4-5 CPU-s)."""
+    import json
+
+    from lfd.fileio import atomic_write, cache_dir
+
+    path = cache_dir() / "calibration" / f"{_cache_key(camera, seed, n_intrinsic, n_handeye)}.json"
+    if path.is_file():
+        try:
+            return CameraCalibration.from_json(json.loads(path.read_text()))
+        except (ValueError, KeyError, TypeError):
+            pass                                   # a damaged entry: calibrate again and replace it
+    c = calibrate(camera, seed, n_intrinsic, n_handeye)
+    atomic_write(path, json.dumps(c.to_json()))
+    return c

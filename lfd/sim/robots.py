@@ -7,6 +7,7 @@ When neither works the error says what to set.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 
@@ -47,3 +48,14 @@ def attach_panda(spec, pos: tuple[float, float, float]) -> None:
     panda = mujoco.MjSpec.from_file(str(panda_xml_path()))
     frame = spec.worldbody.add_frame(pos=list(pos))
     frame.attach_body(panda.body("link0"), PANDA_PREFIX, "")
+
+
+@functools.cache
+def panda_model(base: tuple[float, float, float]):
+    """The Panda alone (no scene), its base at `base`: the robot's own description, for kinematics
+    and joint limits (MjModel, names prefixed 'panda/')."""
+    import mujoco
+
+    spec = mujoco.MjSpec.from_string('<mujoco><option integrator="implicitfast"/></mujoco>')
+    attach_panda(spec, tuple(float(v) for v in base))
+    return spec.compile()

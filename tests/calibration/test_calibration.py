@@ -29,3 +29,21 @@ def test_calibration_errors_within_bounds():
     assert err["focal_rel_error"] < 0.01, err
     assert err["position_error_m"] < 0.005, err
     assert cal.rms_px < 0.5
+
+
+def test_the_cached_calibration_is_the_calibration(tmp_path, monkeypatch):
+    """calibrate_cached computes once, then reads back the same numbers bit for bit."""
+    import numpy as np
+
+    import lfd.sim.calibration as C
+    from lfd.sim.camera import CameraConfig
+
+    monkeypatch.setenv("LFD_CACHE_DIR", str(tmp_path))
+    cam = CameraConfig(width=320, height=240)
+    first = C.calibrate_cached(cam, n_intrinsic=8, n_handeye=12)
+    assert len(list((tmp_path / "calibration").glob("*.json"))) == 1
+    monkeypatch.setattr(C, "calibrate", lambda *a, **k: (_ for _ in ()).throw(AssertionError("recomputed")))
+    again = C.calibrate_cached(cam, n_intrinsic=8, n_handeye=12)
+    for a, b in ((first.K, again.K), (first.dist, again.dist), (first.base_from_camera, again.base_from_camera)):
+        assert np.array_equal(a, b)
+    assert again.views == first.views and again.rms_px == first.rms_px

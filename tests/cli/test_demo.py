@@ -22,7 +22,17 @@ def test_demo_end_to_end(tmp_path, capsys):
     picks = list((out / "pick").glob("pick_*pen_*.rrd"))
     assert len(picks) == 1 and (out / "pick" / "pick.md").is_file() and "picking the pen" in printed
     assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(picks[0])], capture_output=True).returncode == 0
-    assert main(["demo", "--out", str(out), "--duration", "3"]) == 0  # replaces its own earlier output
+
+
+def test_demo_replaces_its_own_earlier_output(tmp_path):
+    from lfd.cli.demo import MARKER, _prepare
+
+    out = tmp_path / "demo_out"
+    _prepare(out)
+    (out / "dataset").mkdir()
+    (out / "dataset" / "old.parquet").write_text("from an earlier run")
+    _prepare(out)                                   # made by lfd demo: replaced, marker kept
+    assert sorted(p.name for p in out.iterdir()) == [MARKER]
 
 
 def test_demo_refuses_a_foreign_folder(tmp_path, capsys):

@@ -17,6 +17,8 @@ from tests.conftest import venv_tool
 
 PAIRS = [(task, policy) for task in TASKS.names() for policy in policies_for(task)]
 LEROBOT_STEPS = 6          # an untrained checkpoint acts for this many steps
+POUR_STEPS = 120           # the contract's pour trials are cut here (4 s: planned, grasped; the full pour is
+                           # test_replay_pours_the_demo_...)
 
 
 def test_every_task_has_policies_and_an_env():
@@ -29,7 +31,7 @@ def test_every_task_has_policies_and_an_env():
 
 def _setup(task, policy, pour_dataset, act_checkpoints):
     opts = PolicyOptions(datasets=(pour_dataset,), checkpoint=act_checkpoints[task])
-    kwargs = {"width": 320, "height": 240} if task == "pour" else {"target": "pen"}
+    kwargs = {"width": 320, "height": 240, "max_episode_steps": POUR_STEPS} if task == "pour" else {"target": "pen"}
     if policy == "lerobot":
         kwargs["max_episode_steps"] = LEROBOT_STEPS
     return opts, kwargs

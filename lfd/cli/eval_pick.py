@@ -14,8 +14,6 @@ eval/pick_recipe.md has the whole chain from `lfd augment` to this table.
 from __future__ import annotations
 
 import argparse
-import shlex
-import sys
 from pathlib import Path
 
 
@@ -57,7 +55,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         dirs = (args.prompt_model, args.detector, args.cvrzs)
     args.objects = args.objects or list(ONESHOT9)
-    command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    from lfd.cli.main import command_line
+
+    command = command_line(args)
     result = evaluate_pick(args.objects, args.trials, args.seed, prompt_dir=dirs[0], detector_dir=dirs[1],
                            cvrzs_root=dirs[2], rerun_dir=args.rerun_dir, n_objects=args.n_objects,
                            progress=not args.no_progress,

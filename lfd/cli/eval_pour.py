@@ -15,9 +15,6 @@ Table 9.2; the DINOBot-style baseline retrieves among all of them.
 from __future__ import annotations
 
 import argparse
-import json
-import shlex
-import sys
 from pathlib import Path
 
 
@@ -52,6 +49,7 @@ def _materials(roots: list[Path]) -> dict[str, Path]:
 
 
 def run(args) -> int:
+    from lfd.cli.main import command_line
     from lfd.errors import LfdUserError
 
     if args.trials < 1:
@@ -61,16 +59,20 @@ def run(args) -> int:
     if args.suite == "own":
         from lfd.eval.pour import evaluate_pour
 
+        from lfd.eval.pour import own_page
+        from lfd.eval.report import write_report
+
         res = evaluate_pour(args.dataset[0], trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,
                             baseline=args.baseline, progress=True)
-        out = args.out_dir / f"pour_own{'_baseline' if args.baseline else ''}.json"
-        out.write_text(json.dumps(res, indent=1, default=str) + "\n")
+        stem = args.out_dir / f"pour_own{'_baseline' if args.baseline else ''}"
+        md, js = write_report(stem, f"Pour: the demo's own containers ({'DINOBot-style baseline' if args.baseline else 'align + replay'})",
+                              command_line(args), own_page(res), res)
         s = res["summary"]
-        print(f"success {s['success_rate']:.0%} over {s['trials']} trials -> {out}")
+        print(f"success {s['success_rate']:.0%} over {s['trials']} trials -> {md}, {js}")
         return 0
     from lfd.eval.tables import run_tables
 
-    command = "lfd eval pour " + " ".join(shlex.quote(a) for a in sys.argv[3:])
+    command = command_line(args)
     res = run_tables(datasets, trials=args.trials, seed=args.seed, out_dir=args.out_dir,
                      rerun_dir=args.rerun_dir, command=command)
     print(f"{len(res['rows'])} trials, CPU {res['cpu_s'] / 60:.1f} min -> {args.out_dir / 'pour.md'}")

@@ -18,8 +18,6 @@ range you did not tune on.
 from __future__ import annotations
 
 import argparse
-import shlex
-import sys
 from pathlib import Path
 
 MAX_EPISODES = 10_000
@@ -116,7 +114,9 @@ def run(args: argparse.Namespace) -> int:
     opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
                          args.checkpoint, args.device)
     out = args.out or Path(f"eval/results/run_{args.task}_{args.policy}")
-    command = "lfd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    from lfd.cli.main import command_line
+
+    command = command_line(args)
     episodes = [Episode(args.seed + i) for i in range(args.episodes)]
     trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs(args), rerun_dir=args.rerun_dir,
                         progress=not args.no_progress, meter_kwargs=meter_kwargs(args))

@@ -47,9 +47,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def command_line(args: argparse.Namespace) -> str:
+    """The command as it was given (`lfd ...`), for the top of a results page."""
+    import shlex
+
+    return "lfd " + " ".join(shlex.quote(a) for a in getattr(args, "argv", []))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parser.parse_args(argv)
+    args.argv = argv
     func = getattr(args, "func", None)
     if func is None:
         parser.print_help()

@@ -141,6 +141,20 @@ def summary(rows: list[dict]) -> dict:
             "cpu_s": M.summarise([r["cpu_s"] for r in rows])}
 
 
+def own_page(result: dict) -> str:
+    """The results page of `evaluate_pour`: the summary and one row per trial."""
+    from lfd.eval.report import md_table
+
+    s = result["summary"]
+    f = lambda d, k=1.0: f"{k * d['mean']:.2f} ± {k * d['std']:.2f}" if d.get("n") else "-"  # noqa: E731
+    rows = [[r["seed"], r["success"], r["reason"], r.get("grasp", "-"), f"{r['poured_fraction']:.2f}", f"{r['spillage']:.2f}",
+             "-" if r["dtw_m"] is None else f"{1000 * r['dtw_m']:.0f}"] for r in result["trials"]]
+    return "\n".join([f"Dataset `{result['dataset']}`; {s['trials']} trials; success (at least {100 * M.SUCCESS_SHARE:.0f}% "
+                      f"of the pieces in the target) **{100 * s['success_rate']:.0f}%**, clean {100 * s['clean_rate']:.0f}%; "
+                      f"poured {f(s['poured_fraction'])}, spillage {f(s['spillage'])}, DTW {f(s['dtw_m'], 1000)} mm.", "",
+                      *md_table(["seed", "success", "reason", "grasp", "poured", "spilled", "DTW (mm)"], rows)])
+
+
 def evaluate_pour(dataset_root, trials: int = 1, seed: int = 0, rerun_dir=None, episode: int = 0,
                   baseline: bool = False, progress: bool = False) -> dict:
     """Trials with the demo's own containers and material at seeded placements (seeds seed ..

@@ -74,8 +74,9 @@ def _check(args) -> None:
                                "build one with `lfd dataset build`")
 
 
-def env_kwargs(args) -> dict:
-    """The scene a run asks for: pour from its first demo, pick from --target."""
+def scene(args) -> tuple[dict, dict]:
+    """(env kwargs, meter kwargs) of a run: pour's scene from its first demo, whose source path is
+    also the DTW reference of every policy; pick's target from --target."""
     from lfd.errors import LfdUserError
 
     out: dict = {} if args.max_steps is None else {"max_episode_steps": args.max_steps}
@@ -84,29 +85,22 @@ def env_kwargs(args) -> dict:
 
         if args.target is not None and args.target not in ONESHOT9:
             raise LfdUserError(f"--target {args.target}: choose one of {', '.join(ONESHOT9)}")
-        return {**out, "target": args.target}
+        return {**out, "target": args.target}, {}
     if not args.dataset:
-        return out
+        return out, {}
     from lfd.eval.pour import demo_choice, env_kwargs_for
     from lfd.policies.pour import load_demo
 
     demo = load_demo(args.dataset[0], args.episode)
-    return {**env_kwargs_for(demo, *demo_choice(args.dataset[0], args.episode)), **out}
-
-
-def meter_kwargs(args) -> dict:
-    """Pour: the first demo's source path is the DTW reference of every policy."""
-    if args.task != "pour" or not args.dataset:
-        return {}
-    from lfd.policies.pour import load_demo
-
-    return {"demo_path": load_demo(args.dataset[0], args.episode).path_from_target()}
+    return ({**env_kwargs_for(demo, *demo_choice(args.dataset[0], args.episode)), **out},
+            {"demo_path": demo.path_from_target()})
 
 
 def run(args: argparse.Namespace) -> int:
     if args.list:
         return _list()
     _check(args)
+    from lfd.cli.main import command_line
     from lfd.eval.report import trials_page, write_report
     from lfd.eval.runner import Episode, run_trials
     from lfd.policies import PolicyOptions
@@ -114,14 +108,12 @@ def run(args: argparse.Namespace) -> int:
     opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
                          args.checkpoint, args.device)
     out = args.out or Path(f"eval/results/run_{args.task}_{args.policy}")
-    from lfd.cli.main import command_line
-
-    command = command_line(args)
+    env_kwargs, meter_kwargs = scene(args)
     episodes = [Episode(args.seed + i) for i in range(args.episodes)]
-    trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs(args), rerun_dir=args.rerun_dir,
-                        progress=not args.no_progress, meter_kwargs=meter_kwargs(args))
+    trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs, rerun_dir=args.rerun_dir,
+                        progress=not args.no_progress, meter_kwargs=meter_kwargs)
     body, payload = trials_page(trials)
-    md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command, body, payload)
+    md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command_line(args), body, payload)
     ok = sum(t.success for t in trials)
     print(f"success {ok}/{len(trials)} ({100 * ok / len(trials):.0f}%) -> {md}, {js}")
     return 0

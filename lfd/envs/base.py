@@ -54,6 +54,7 @@ class PandaEnv(gym.Env):
         self.observation_space = self._observation_space()
         self._model = self._data = self._ctl = None
         self._frames: dict[str, dict[str, np.ndarray]] = {}
+        self._cal: dict | None = None           # the cameras' calibration arrays: estimated once
         self._k = 0
 
     # ---- what a task provides ------------------------------------------------------------------
@@ -67,7 +68,7 @@ class PandaEnv(gym.Env):
         raise NotImplementedError
 
     def _calibration(self) -> dict[str, dict[str, np.ndarray]]:
-        """{camera: calibration arrays} as estimated (spec.calibration_arrays)."""
+        """{camera: calibration arrays} as estimated (spec.calibration_arrays); asked once per env."""
         raise NotImplementedError
 
     def _truth(self) -> dict[str, Any]:
@@ -111,6 +112,10 @@ class PandaEnv(gym.Env):
         scene_seed = int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
         self.scene_seed = scene_seed
         self._build(scene_seed, dict(options or {}))
+        chain, model = self._ctl.chain, self._model
+        self._agent_adr = np.r_[chain.qpos_adr, [model.joint(f"panda/finger_joint{i}").qposadr[0] for i in (1, 2)]]
+        if self._cal is None:
+            self._cal = self._calibration()
         self._k = 0
         self._frames = self._render()
         return self._obs(), self._info()
@@ -145,11 +150,9 @@ class PandaEnv(gym.Env):
         pos, rot = self._ctl.tcp()
         ee = np.eye(4)
         ee[:3, :3], ee[:3, 3] = rot, pos
-        chain = self._ctl.chain
-        fingers = [self._model.joint(f"panda/finger_joint{i}").qposadr[0] for i in (1, 2)]
         obs = {S.PIXELS: {c: v.copy() for c, v in self._frames[S.PIXELS].items()},
-               S.AGENT_POS: np.concatenate([self._data.qpos[chain.qpos_adr], self._data.qpos[fingers]]).astype(np.float64),
-               S.EE_POSE: ee, S.CAMERA: self._calibration()}
+               S.AGENT_POS: self._data.qpos[self._agent_adr].astype(np.float64),
+               S.EE_POSE: ee, S.CAMERA: {c: {k: v.copy() for k, v in cal.items()} for c, cal in self._cal.items()}}
         if self.depth:
             obs[S.DEPTH] = {c: v.copy() for c, v in self._frames[S.DEPTH].items()}
         return obs

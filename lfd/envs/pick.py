@@ -30,7 +30,6 @@ from lfd.envs.base import PandaEnv
 
 CAMERA = "top"
 SETTLE_S = 0.5          # objects settle before the first frame
-TABLE_Z = 0.75          # lfd.sim.scenes.TABLE_HEIGHT: objects' frames rest on the table top
 # N on the tendon when closed: 5 N (+ the servo's 200 N/m) holds the 80 g screwdriver ten times
 # over at friction 0.9, and spreads the fingers' travel over 60 % of the grip ramp, so they close
 # at ~0.1 m/s and do not tunnel through a 4 mm screw shaft
@@ -118,6 +117,7 @@ class PickEnv(PandaEnv):
         import mujoco
 
         from lfd.sim.panda import PandaController
+        from lfd.sim.scenes import TABLE_HEIGHT
         from lfd.sim.scenes.pick import random_placements
 
         target = self._choose_target(seed, options)
@@ -127,7 +127,7 @@ class PickEnv(PandaEnv):
         mujoco.mj_resetDataKeyframe(model, data, 0)
         for p in placements:
             adr = model.jnt_qposadr[model.body(p.name).jntadr[0]]
-            data.qpos[adr:adr + 7] = (p.xy[0], p.xy[1], TABLE_Z, math.cos(p.yaw / 2), 0.0, 0.0, math.sin(p.yaw / 2))
+            data.qpos[adr:adr + 7] = (p.xy[0], p.xy[1], TABLE_HEIGHT, math.cos(p.yaw / 2), 0.0, 0.0, math.sin(p.yaw / 2))
         mujoco.mj_forward(model, data)
         ctl = PandaController(model, data, grip_force=GRIP_FORCE)
         ctl.command(ctl.q, 1.0)

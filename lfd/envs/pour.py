@@ -133,11 +133,9 @@ class PourEnv(PandaEnv):
         return {S.PIXELS: {CAMERA: r.rgb(self._data)}, S.DEPTH: {CAMERA: depth}}
 
     def _calibration(self) -> dict:
-        if getattr(self, "_cal", None) is None:
-            (w, h), = self.cameras.values()
-            c = calibration(self.calib_seed).at_resolution(NATIVE, (w, h))
-            self._cal = {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
-        return self._cal
+        (w, h), = self.cameras.values()
+        c = calibration(self.calib_seed).at_resolution(NATIVE, (w, h))
+        return {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
 
     def _after_substep(self, action: np.ndarray) -> None:
         if action[S.ARM_JOINTS] < 0.5 and not self._weld.attached and self._weld.fingers_touch():
@@ -163,5 +161,4 @@ class PourEnv(PandaEnv):
         if getattr(self, "_renderer", None) is not None:
             self._renderer.close()
             self._renderer = None
-        self._cal = None
         super().close()

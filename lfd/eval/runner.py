@@ -99,12 +99,6 @@ class TaskHooks:
 TASKS: Registry[TaskHooks] = Registry("task")
 
 
-def make_env(task: str, **env_kwargs):
-    import lfd.envs as E
-
-    return E.make(task, **env_kwargs)
-
-
 def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: Path | None = None,
               meter_kwargs: dict | None = None) -> Trial:
     """One seeded trial on `env` (a gymnasium env of lfd.envs) with `policy`; `meter_kwargs` go to
@@ -151,10 +145,11 @@ def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None
     a run cut short keeps what it measured."""
     from tqdm import tqdm
 
+    import lfd.envs
     from lfd.policies import make_policy
 
     hooks = TASKS.get(task)
-    env = make_env(task, **(env_kwargs or {}))
+    env = lfd.envs.make(task, **(env_kwargs or {}))
     trials: list[Trial] = []
     try:
         if policy_obj is None:

@@ -22,6 +22,9 @@ import numpy as np
 from lfd.eval import metrics as M
 from lfd.eval.pour import summary
 from lfd.eval.report import write_report
+from lfd.fileio import atomic_write
+
+TITLE = "Pour evaluation: one demonstration, simulated Panda"
 
 
 def _cells(demos: dict, main: str):
@@ -78,22 +81,18 @@ def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, 
         for t in run_trials("pour", name, episodes, env_kwargs=env_kwargs_for(refs[dm], *cell), rerun_dir=rrd,
                             policy_obj=policies[(dm, base)], on_trial=lambda done: bar.update(1)):
             rows.append({**t.row(), "table": table, "demo_material": dm, "policy": "dinobot" if base else "ours"})
-        _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
+        # after each cell, pour.json holds the rows so far: a run cut short keeps what it measured
+        res = _result(rows, datasets, trials, seed, time.process_time() - t0, own_cell)
+        atomic_write(out_dir / "pour.json", json.dumps({**res, "command": command}, indent=1, default=str) + "\n")
     bar.close()
-    res = _write_json(out_dir / "pour.json", rows, datasets, trials, seed, command, time.process_time() - t0, own_cell)
     plot_curves(rows, demos[main], out_dir / "pour_curves.png")
-    write_report(out_dir / "pour", "Pour evaluation: one demonstration, simulated Panda", command, markdown(res),
-                 {k: v for k, v in res.items() if k != "command"})
-    return res
+    write_report(out_dir / "pour", TITLE, command, markdown(res), res)
+    return {**res, "command": command}
 
 
-def _write_json(path, rows, datasets, trials, seed, command, cpu, own) -> dict:
-    from lfd.fileio import atomic_write
-
-    res = {"command": command, "own_cell": list(own), "datasets": {k: str(v) for k, v in datasets.items()},
-           "trials_per_cell": trials, "seed": seed, "success_share": M.SUCCESS_SHARE, "cpu_s": cpu, "rows": rows}
-    atomic_write(path, json.dumps(res, indent=1, default=str) + "\n")
-    return res
+def _result(rows, datasets, trials, seed, cpu, own) -> dict:
+    return {"own_cell": list(own), "datasets": {k: str(v) for k, v in datasets.items()}, "trials_per_cell": trials,
+            "seed": seed, "success_share": M.SUCCESS_SHARE, "cpu_s": cpu, "rows": rows}
 
 
 def _rate(rows) -> str:

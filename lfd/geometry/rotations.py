@@ -1,4 +1,5 @@
-"""Axis directions over time: sign-free angles, sign continuity, rotation vectors (radians).
+"""Axis directions over time: sign-free angles, sign continuity, rotation vectors (radians), and
+the quaternion that stands a +z-aligned shape (a rerun cylinder) along an axis.
 
 A cylinder's axis is a line direction: a and -a are the same cylinder.  `orient_axes` picks the
 signs so that consecutive axes agree (and the first points along a reference, e.g. world up), so
@@ -55,3 +56,14 @@ def rotation_vector(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore", divide="ignore"):
         k = np.where(s > 1e-15, angle / s, 1.0)   # angle/sin(angle) -> 1 for small angles
     return c * k
+
+
+def quat_z_to(axis: np.ndarray) -> np.ndarray:
+    """Quaternion (x, y, z, w) rotating +z onto `axis` (rerun's cylinders stand along +z)."""
+    z = np.array([0.0, 0.0, 1.0])
+    a = np.asarray(axis, float) / (np.linalg.norm(axis) + 1e-12)
+    v, w = np.cross(z, a), 1.0 + float(z @ a)
+    if w < 1e-9:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    q = np.array([*v, w])
+    return q / np.linalg.norm(q)

@@ -208,13 +208,6 @@ class CameraCalibration:
         T[:3, 3] = ROBOT_BASE  # the robot's base pose on the table is known to its user
         return T @ self.base_from_camera
 
-    def camera(self, width: int, height: int, fps: float = 30.0):
-        """The estimate as a `lfd.geometry.camera.Camera` (what a policy is given)."""
-        from lfd.geometry.camera import Camera
-
-        return Camera(self.K, int(width), int(height), float(fps), world_from_camera=self.world_from_camera,
-                      dist=self.dist)
-
     def at_resolution(self, size: tuple[int, int], to: tuple[int, int]) -> "CameraCalibration":
         """The same calibration for the camera streaming at `to` (width, height) instead of the
         `size` it was calibrated at (the same sensor, binned): K scales about the pixel corners

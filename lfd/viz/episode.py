@@ -17,21 +17,11 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.datasets.state import ContainerState, unpack_state
+from lfd.geometry.rotations import quat_z_to
 
 HAND_EDGES = ((0, 1), (1, 2), (2, 3), (3, 4), (0, 5), (5, 6), (6, 7), (7, 8), (5, 9), (9, 10), (10, 11),
               (11, 12), (9, 13), (13, 14), (14, 15), (15, 16), (13, 17), (17, 18), (18, 19), (19, 20), (0, 17))
 ROLE_COLOURS = {"source": (230, 60, 60), "target": (60, 110, 230)}
-
-
-def _quat_z_to(axis: np.ndarray) -> np.ndarray:
-    """Quaternion (x, y, z, w) rotating +z onto `axis` (rerun cylinders stand along +z)."""
-    z = np.array([0.0, 0.0, 1.0])
-    a = axis / (np.linalg.norm(axis) + 1e-12)
-    v, w = np.cross(z, a), 1.0 + float(z @ a)
-    if w < 1e-9:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    q = np.array([*v, w])
-    return q / np.linalg.norm(q)
 
 
 def _log_cylinders(rr, state: np.ndarray) -> dict[str, ContainerState]:
@@ -43,7 +33,7 @@ def _log_cylinders(rr, state: np.ndarray) -> dict[str, ContainerState]:
             continue
         cyls[role] = c
         rr.log(path, rr.Cylinders3D(lengths=[c.height], radii=[c.radius], centers=[c.centre],
-                                    quaternions=[_quat_z_to(c.axis)], colors=[ROLE_COLOURS[role]],
+                                    quaternions=[quat_z_to(c.axis)], colors=[ROLE_COLOURS[role]],
                                     fill_mode=rr.components.FillMode.MajorWireframe, labels=[role]))
     return cyls
 

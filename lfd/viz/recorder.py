@@ -24,18 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from lfd.envs import spec as S
+from lfd.geometry.rotations import quat_z_to
 from lfd.viz import marks as M
-
-
-def quat_z_to(axis: np.ndarray) -> np.ndarray:
-    """Quaternion (x, y, z, w) rotating +z onto `axis` (rerun's cylinders stand along +z)."""
-    z = np.array([0.0, 0.0, 1.0])
-    a = np.asarray(axis, float) / (np.linalg.norm(axis) + 1e-12)
-    v, w = np.cross(z, a), 1.0 + float(z @ a)
-    if w < 1e-9:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    q = np.array([*v, w])
-    return q / np.linalg.norm(q)
 
 
 class TrialRecorder:

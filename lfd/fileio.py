@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import glob
 import os
+import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -19,6 +22,36 @@ def atomic_write(path: str | Path, data: bytes | str) -> None:
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)
     os.replace(tmp, path)
+
+
+def partial_path(out: str | Path, *, keep: bool = False, resume_flag: str = "") -> Path:
+    """`.NAME.partial` beside `out`: where a job writes (a folder or a file) before renaming it to
+    `out` when complete.  Leftovers of an interrupted run (killed, out of memory: no cleanup ran)
+    are named on stderr and removed, that path and the older random `.NAME.partial-*` ones;
+    `keep` (a resume) keeps `.NAME.partial` to continue it.  The parent folder is created."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.parent / f".{out.name}.partial"
+    stale = sorted(Path(p) for p in glob.glob(glob.escape(str(out.parent / f".{out.name}.partial-")) + "*"))
+    if tmp.exists() and not keep:
+        stale.insert(0, tmp)
+    for path in stale:
+        hint = f"; {resume_flag} continues one instead" if resume_flag else ""
+        print(f"lfd: note: removing {path}, left by an interrupted run{hint}", file=sys.stderr)
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
+    return tmp
+
+
+def publish(tmp: Path, out: str | Path) -> Path:
+    """Rename the finished `tmp` to `out` (an empty folder in the way is removed first)."""
+    out = Path(out)
+    if out.is_dir() and not any(out.iterdir()):
+        out.rmdir()
+    os.replace(tmp, out)
+    return out
 
 
 ENV_CACHE = "LFD_CACHE_DIR"

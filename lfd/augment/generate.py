@@ -5,8 +5,10 @@
     summary = generate("objects/objects.yaml", "out/set", AugmentConfig(n_train=200, n_test=20), seed=0, workers=2)
 
 Every image draws from its own generator, seeded by (seed, split, index), so the output is the
-same whatever the number of worker processes.  The set is written under a temporary name beside
-`out` and renamed when complete; bad input fails before anything is written.  Layout and formats:
+same whatever the number of worker processes.  The set is written in `.NAME.partial` beside `out`
+and renamed when complete; bad input fails before anything is written.  Each finished chunk of
+images is recorded there, so `resume=True` (`--resume`) continues an interrupted run with the
+same bytes as an uninterrupted one.  Layout and formats:
 lfd/augment/__init__.py.
 """
 
@@ -16,8 +18,8 @@ import dataclasses
 import hashlib
 import json
 import math
+import sys
 import shutil
-import tempfile
 from collections import Counter
 from pathlib import Path
 
@@ -27,6 +29,7 @@ from lfd.augment import writers as W
 from lfd.augment.config import AugmentConfig
 from lfd.augment.registration import PreparedObjects, Registration, load_registration, prepare_objects
 from lfd.errors import LfdUserError
+from lfd.fileio import atomic_write, partial_path, publish
 from lfd.geometry.crop import crop_window, square_crop, to_crop
 
 SPLIT_CODE = {"train": 0, "test": 1}
@@ -126,16 +129,23 @@ def _tasks(cfg: AugmentConfig) -> list[tuple[str, int, int]]:
     return [(split, s, min(s + CHUNK, n)) for split, n in cfg.splits.items() for s in range(0, n, CHUNK)]
 
 
-def _run_all(job: tuple, cfg: AugmentConfig, workers: int, progress: bool) -> dict[str, list[dict]]:
+def _chunk_file(done: Path, task: tuple[str, int, int]) -> Path:
+    return done / f"{task[0]}-{task[1]:07d}-{task[2]:07d}.json"
+
+
+def _run_all(job: tuple, cfg: AugmentConfig, workers: int, progress: bool, done: Path) -> dict[str, list[dict]]:
+    """Render every chunk not yet recorded in `done` (one JSON of rows per chunk); all rows, in order."""
     from tqdm import tqdm
 
     tasks = _tasks(cfg)
-    results: dict[str, list[dict]] = {s: [] for s in cfg.splits}
-    bar = tqdm(total=sum(cfg.splits.values()), unit="img", desc="augment", disable=not progress)
+    rows_of = {t: json.loads(_chunk_file(done, t).read_text()) for t in tasks if _chunk_file(done, t).is_file()}
+    todo = [t for t in tasks if t not in rows_of]
+    bar = tqdm(total=sum(cfg.splits.values()), initial=sum(b - a for _, a, b in rows_of), unit="img",
+               desc="augment", disable=not progress)
     pool = None
     if workers <= 1:
         _init(job)
-        outputs = map(_work, tasks)
+        outputs = map(_work, todo)
     else:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
@@ -143,15 +153,20 @@ def _run_all(job: tuple, cfg: AugmentConfig, workers: int, progress: bool) -> di
         # spawn: no fork of a parent holding OpenCV / tqdm threads; a worker that dies raises
         # BrokenProcessPool here instead of hanging the run
         pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_init, initargs=(job,))
-        outputs = pool.map(_work, tasks)   # ordered: rows come back in index order
+        outputs = pool.map(_work, todo)   # ordered: rows come back in index order
     try:
-        for (split, start, stop), rows in zip(tasks, outputs):
-            results[split].extend(rows)
-            bar.update(stop - start)
+        for task, rows in zip(todo, outputs):
+            text = json.dumps(rows)
+            atomic_write(_chunk_file(done, task), text)
+            rows_of[task] = json.loads(text)   # the same rows whether rendered now or resumed
+            bar.update(task[2] - task[1])
     finally:
         bar.close()
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
+    results: dict[str, list[dict]] = {s: [] for s in cfg.splits}
+    for task in tasks:
+        results[task[0]].extend(rows_of[task])
     return results
 
 
@@ -239,25 +254,53 @@ def check_out_dir(out: Path) -> None:
         raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new --out or delete it")
 
 
+JOB_FILE, DONE_DIR = ".lfd-job.json", ".lfd-chunks"   # inside the partial folder only
+
+
+def _work_folder(out: Path, job: dict, resume: bool) -> Path:
+    """The partial folder: continued when `resume` and it was started with the same job."""
+    tmp = partial_path(out, keep=resume, resume_flag="--resume")
+    if tmp.exists():
+        started = json.loads((tmp / JOB_FILE).read_text()) if (tmp / JOB_FILE).is_file() else None
+        if started != job:
+            raise LfdUserError(f"{tmp}: was started with another seed, config or registration; run without "
+                               "--resume to start over")
+        print(f"lfd: note: resuming {tmp} ({len(list((tmp / DONE_DIR).glob('*.json')))} chunks done)",
+              file=sys.stderr)
+        return tmp
+    tmp.mkdir()
+    (tmp / JOB_FILE).write_text(json.dumps(job))
+    (tmp / DONE_DIR).mkdir()
+    return tmp
+
+
 def generate_prepared(prep: PreparedObjects, out: str | Path, cfg: AugmentConfig, seed: int = 0,
-                      workers: int = 1, progress: bool = False) -> dict:
+                      workers: int = 1, progress: bool = False, resume: bool = False) -> dict:
     """Write the set for already prepared objects (see `generate`); returns the manifest."""
     out = Path(out)
     check_out_dir(out)
     check_room(prep, cfg)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    records = [_object_record(prep.registration, e, o) for e, o in zip(prep.registration.objects, prep.objects)]
+    job = json.loads(json.dumps({"seed": seed, "config": dataclasses.asdict(cfg), "objects": records}))
+    tmp = _work_folder(out, job, resume)
     try:
-        _make_dirs(tmp, prep, cfg)
+        if not (tmp / "images").exists():
+            _make_dirs(tmp, prep, cfg)
+        shutil.rmtree(tmp / "objects", ignore_errors=True)
         records = _copy_registration(prep.registration, prep, tmp / "objects")
-        results = _run_all((prep.for_workers(), cfg, seed, tmp), cfg, workers, progress)
+        results = _run_all((prep.for_workers(), cfg, seed, tmp), cfg, workers, progress, tmp / DONE_DIR)
         manifest = {"format": FORMAT, "version": VERSION, "seed": seed, "config": dataclasses.asdict(cfg),
                     "image_size": [int(prep.background.shape[1]), int(prep.background.shape[0])],
                     "workspace": list(prep.region), "classes": prep.names, "objects": records,
                     "counts": _write_tables(tmp, prep, results)}
         (tmp / "data.yaml").write_text(W.data_yaml(prep.names))
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
-        tmp.rename(out)
+        shutil.rmtree(tmp / DONE_DIR)
+        (tmp / JOB_FILE).unlink()
+        publish(tmp, out)
+    except KeyboardInterrupt:
+        print(f"lfd: note: finished chunks kept in {tmp}; --resume continues", file=sys.stderr)
+        raise
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
@@ -265,8 +308,8 @@ def generate_prepared(prep: PreparedObjects, out: str | Path, cfg: AugmentConfig
 
 
 def generate(objects: str | Path, out: str | Path, cfg: AugmentConfig, seed: int = 0, workers: int = 1,
-             progress: bool = False) -> dict:
+             progress: bool = False, resume: bool = False) -> dict:
     """Registration file -> augmented set in `out` (new or empty).  Returns the manifest."""
     check_out_dir(Path(out))
     reg = load_registration(objects)
-    return generate_prepared(prepare_objects(reg, cfg.subtract), out, cfg, seed, workers, progress)
+    return generate_prepared(prepare_objects(reg, cfg.subtract), out, cfg, seed, workers, progress, resume)

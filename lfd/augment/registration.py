@@ -83,16 +83,13 @@ class Registration:
 
 def load_registration(path: str | Path) -> Registration:
     """Read and check the YAML (keys, names); images are read by `prepare_objects`."""
-    import yaml
+    from lfd.config.base import read_yaml
 
     path = Path(path)
     if not path.is_file():
         raise LfdUserError(f"{path}: registration file not found; pass the objects YAML "
                            "(e.g. written by `lfd augment render-defaults`)")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise LfdUserError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    data = read_yaml(path) or {}
     raw = data.pop("objects", None) if isinstance(data, dict) else None
     if not raw or not isinstance(raw, list):
         raise LfdUserError(f"{path}: needs a non-empty 'objects' list; see lfd/augment/registration.py")

@@ -13,6 +13,7 @@ import argparse
 import os
 from pathlib import Path
 
+from lfd.cli.args import MAX_IMAGES, MAX_WORKERS, SEED, integer, out_dir, out_file, real
 from lfd.errors import LfdUserError
 
 DESCRIPTION = """\
@@ -47,10 +48,10 @@ def _cores() -> int:
 
 
 def _add_size_flags(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--n", type=int, default=None, help="training images (default: the config's n_train, 30000)")
-    p.add_argument("--n-test", type=int, default=None, help="test images (default: --n / 10 when --n is given, "
+    p.add_argument("--n", type=integer(1, MAX_IMAGES, "~40 GB and ~10 h here; generate more sets with other seeds"), default=None, help="training images (default: the config's n_train, 30000)")
+    p.add_argument("--n-test", type=integer(1, MAX_IMAGES, "~40 GB and ~10 h here"), default=None, help="test images (default: --n / 10 when --n is given, "
                    "else the config's n_test)")
-    p.add_argument("--workers", type=int, default=_cores(), help="worker processes (output does not depend on it)")
+    p.add_argument("--workers", type=integer(1, MAX_WORKERS, "each worker holds its own cut-outs"), default=_cores(), help="worker processes (output does not depend on it)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -66,8 +67,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                      "with the top camera (640x480, straight down), and write objects.yaml with the sim's true "
                      "grasp (as thumb/index tips) and the true masks (for `check`).")
     r.add_argument("--group", default="oneshot9", choices=("oneshot9", "blocks5"), help="object group")
-    r.add_argument("--out", required=True, type=Path, help="new (or empty) folder")
-    r.add_argument("--yaw", type=float, default=0.0, help="yaw of every object, degrees")
+    r.add_argument("--out", required=True, type=out_dir, help="new (or empty) folder")
+    r.add_argument("--yaw", type=real(-360, 360), default=0.0, help="yaw of every object, degrees")
     r.set_defaults(func=run_render_defaults)
 
     c = s.add_parser("check", formatter_class=fmt, help="subtract every object and report masks, grasps, IoU",
@@ -81,25 +82,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     g = s.add_parser("generate", formatter_class=fmt, help="generate an augmented set from a registration",
                      description=DESCRIPTION)
     g.add_argument("--objects", required=True, type=Path, help="registration YAML (lfd/augment/registration.py)")
-    g.add_argument("--out", required=True, type=Path, help="new (or empty) output folder")
-    g.add_argument("--seed", type=int, default=0, help="seed: with the config, fixes every byte written")
+    g.add_argument("--out", required=True, type=out_dir, help="new (or empty) output folder")
+    g.add_argument("--seed", type=SEED, default=0, help="seed: with the config, fixes every byte written")
     g.add_argument("--config", type=Path, default=None, help="AugmentConfig YAML, e.g. configs/augment.yaml")
     _add_size_flags(g)
+    g.add_argument("--resume", action="store_true",
+                   help="continue a run that was interrupted (same --objects, --seed, config): finished "
+                   "chunks are kept, the result is the same bytes")
     g.set_defaults(func=run_generate)
 
     v = s.add_parser("preview", formatter_class=fmt, help="contact sheet with boxes, names and grasp arrows")
     v.add_argument("set", type=Path, metavar="SET", help="folder written by `lfd augment generate`")
-    v.add_argument("--out", required=True, type=Path, help="PNG to write")
+    v.add_argument("--out", required=True, type=out_file(".png", ".jpg", ".jpeg"), help="PNG to write")
     v.add_argument("--split", default="train", choices=("train", "test"))
-    v.add_argument("--n", type=int, default=12, help="images on the sheet")
-    v.add_argument("--columns", type=int, default=4)
+    v.add_argument("--n", type=integer(1, 256, "a sheet of 256 images is ~16 000 px tall"), default=12, help="images on the sheet")
+    v.add_argument("--columns", type=integer(1, 32, "wider sheets do not fit a screen"), default=4, help="images per row")
     v.set_defaults(func=run_preview)
 
     e = s.add_parser("recipe", formatter_class=fmt, help="regenerate a recorded dataset (datasets/oneshot_*.yaml)",
                      description="Render a recipe's default objects from the sim and generate its set, with "
                      "the recipe's config and seed.")
     e.add_argument("recipe", type=Path, help="recipe YAML, e.g. datasets/oneshot_objects.yaml")
-    e.add_argument("--out", required=True, type=Path, help="new (or empty) output folder")
+    e.add_argument("--out", required=True, type=out_dir, help="new (or empty) output folder")
     _add_size_flags(e)
     e.set_defaults(func=run_recipe)
 
@@ -120,11 +124,6 @@ def _config(path: Path | None, n: int | None, n_test: int | None):
         return replace(cfg, **changes)
     except ValueError as exc:
         raise LfdUserError(f"--n {n} / --n-test {n_test}: {exc}") from None
-
-
-def _check_workers(w: int) -> None:
-    if w < 1:
-        raise LfdUserError(f"--workers {w}: must be >= 1")
 
 
 def _report(manifest: dict, out: Path, seconds: float) -> None:
@@ -192,10 +191,10 @@ def run_generate(args) -> int:
 
     from lfd.augment.generate import generate
 
-    _check_workers(args.workers)
     cfg = _config(args.config, args.n, args.n_test)
     t0 = time.perf_counter()
-    manifest = generate(args.objects, args.out, cfg, seed=args.seed, workers=args.workers, progress=True)
+    manifest = generate(args.objects, args.out, cfg, seed=args.seed, workers=args.workers, progress=True,
+                        resume=args.resume)
     _report(manifest, args.out, time.perf_counter() - t0)
     return 0
 
@@ -203,8 +202,6 @@ def run_generate(args) -> int:
 def run_preview(args) -> int:
     from lfd.augment.preview import contact_sheet
 
-    if args.n < 1 or args.columns < 1:
-        raise LfdUserError(f"--n {args.n} / --columns {args.columns}: must be >= 1")
     print(f"wrote {contact_sheet(args.set, args.out, args.split, args.n, args.columns)}")
     return 0
 
@@ -217,7 +214,6 @@ def run_recipe(args) -> int:
     from lfd.augment.generate import check_out_dir, generate
     from lfd.config import load_yaml
 
-    _check_workers(args.workers)
     check_out_dir(args.out)
     recipe = load_yaml(Recipe, args.recipe)
     cfg = _config(args.recipe.parent / recipe.config, args.n if args.n is not None else recipe.n_train,

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
-from lfd.errors import LfdUserError
+from lfd.cli.args import MAX_WORKERS, integer, out_dir, real, repo_id
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,17 +28,17 @@ def register(sub: argparse._SubParsersAction) -> None:
                      "episode per input.  Features and alignment: lfd/datasets/features.py and "
                      "datasets/README.md.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     b.add_argument("demos", nargs="+", type=Path, help="demo folders (rgb.mp4 + depth/ + camera.json) or videos")
-    b.add_argument("--out", required=True, type=Path, help="dataset root to create")
-    b.add_argument("--repo-id", required=True, help="dataset name, e.g. lfd/pour")
+    b.add_argument("--out", required=True, type=out_dir, help="dataset root to create")
+    b.add_argument("--repo-id", required=True, type=repo_id, help="dataset name, e.g. lfd/pour")
     b.add_argument("--task", default=None, help="task text; None: each demo's meta.json task")
-    b.add_argument("--workers", type=int, default=1,
+    b.add_argument("--workers", type=integer(1, MAX_WORKERS, "each worker holds its own models"), default=1,
                    help="episodes extracted at a time, each part (containers, hands) in its own process; "
                         "the result does not depend on it")
     b.add_argument("--resume", action="store_true", help="reuse episodes extracted by an interrupted build")
     b.add_argument("--no-hands", action="store_true", help="skip MediaPipe hand keypoints")
     b.add_argument("--hand-model", default=None,
                    help="HandLandmarker .task file; None: $LFD_HAND_MODEL, else the lfd cache")
-    b.add_argument("--hand-search-every", type=int, default=2,
+    b.add_argument("--hand-search-every", type=integer(1, 1000), default=2,
                    help="while no hand is in view, MediaPipe looks on every n-th frame (1 = every frame; "
                         "a hand coming into view is found up to n-1 frames late)")
     b.add_argument("--max-hands", type=int, default=2, choices=(1, 2),
@@ -49,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the RGB video's codec: av1 (lerobot's default, SVT-AV1) or h264 (x264 veryfast, CRF 23: a "
                         "third of AV1's CPU at about the same PSNR here, files up to ~30%% larger, but its bytes "
                         "are not always the same from build to build here; see eval/README.md)")
-    b.add_argument("--min-valid-share", type=float, default=0.8,
+    b.add_argument("--min-valid-share", type=real(0, 1), default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
 
@@ -67,10 +67,6 @@ def run_build(args) -> int:
     from lfd.datasets.build import build_dataset
     from lfd.datasets.extract import ExtractOptions
 
-    if not 0.0 <= args.min_valid_share <= 1.0:
-        raise LfdUserError(f"--min-valid-share {args.min_valid_share}: must be in [0, 1]")
-    if args.hand_search_every < 1:
-        raise LfdUserError(f"--hand-search-every {args.hand_search_every}: must be >= 1 (1 = every frame)")
     opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model,
                           hand_search_every=args.hand_search_every, max_hands=args.max_hands,
                           min_valid_share=args.min_valid_share)

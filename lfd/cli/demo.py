@@ -16,6 +16,7 @@ import argparse
 import shutil
 from pathlib import Path
 
+from lfd.cli.args import MAX_SECONDS, SEED, out_dir, real
 from lfd.errors import LfdUserError
 
 MARKER = ".lfd-demo"
@@ -24,13 +25,14 @@ MARKER = ".lfd-demo"
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="run the pipeline end to end on the embedded default",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", type=Path, default=Path("lfd-demo"),
+    p.add_argument("--out", type=out_dir, default="lfd-demo",
                    help="output folder (replaced if an earlier `lfd demo` made it)")
-    p.add_argument("--seed", type=int, default=4, help="demo seed (placements, motion, material count)")
+    p.add_argument("--seed", type=SEED, default=4, help="demo seed (placements, motion, material count)")
     p.add_argument("--source", default="cup_small", help="container poured from (see `lfd sim scenes`)")
     p.add_argument("--target", default="cup_large", help="container poured into")
     p.add_argument("--material", default="beads", help="pouring material of the demo (see `lfd sim scenes`)")
-    p.add_argument("--duration", type=float, default=8.0, help="demo length in seconds")
+    p.add_argument("--duration", type=real(2.0, MAX_SECONDS, why="~6 GB of depth frames at 10 min"), default=8.0,
+                   help="demo length in seconds (2-600; the pour itself takes about 6)")
     p.set_defaults(func=run)
 
 
@@ -43,23 +45,37 @@ def _prepare(out: Path) -> None:
     (out / MARKER).write_text("made by lfd demo; safe to delete\n")
 
 
-def run(args) -> int:
-    from lfd.datasets.build import build_dataset
-    from lfd.sim.record import record_demo
-    from lfd.viz.episode import log_episode
+def _tidy(out: Path) -> None:
+    """After a failure: no folder holding nothing but the marker stays behind."""
+    if out.is_dir() and {p.name for p in out.iterdir()} <= {MARKER}:
+        shutil.rmtree(out)
 
+
+def run(args) -> int:
     from lfd.sim.containers import CONTAINERS, MATERIALS
 
     for name in (args.source, args.target):
         CONTAINERS.get(name)            # a bad name fails here, before anything is written
     MATERIALS.get(args.material)
-    if args.duration <= 0:
-        raise LfdUserError(f"--duration {args.duration}: must be > 0 seconds")
+    from lfd.perception.hand_model import resolve_hand_model
     from lfd.sim.robots import panda_xml_path
 
     panda_xml_path()   # steps 4 and 5 need the Panda: say so now, not after recording and building
+    resolve_hand_model()   # and step 2 the hand model
     out: Path = args.out
     _prepare(out)
+    try:
+        return _pipeline(args, out)
+    except BaseException:
+        _tidy(out)
+        raise
+
+
+def _pipeline(args, out: Path) -> int:
+    from lfd.datasets.build import build_dataset
+    from lfd.sim.record import record_demo
+    from lfd.viz.episode import log_episode
+
     demo, ds, rrd = out / "demo", out / "dataset", out / "episode_0.rrd"
     print(f"[1/5] recording a scripted pour (seed {args.seed}) ...")
     summary = record_demo(demo, seed=args.seed, duration=args.duration, source=args.source, target=args.target,

@@ -17,6 +17,8 @@ import json
 import shlex
 from pathlib import Path
 
+from lfd.cli.args import MAX_IMAGES, integer, out_dir, real
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("detector", help="detector metrics and plots on a YOLO data.yaml split",
@@ -24,11 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", type=Path, required=True, help="model folder from `lfd train detector`")
     p.add_argument("--data", default=None, help="YOLO data.yaml (default: the one the model was trained on)")
     p.add_argument("--split", default="test", help="split to evaluate: test (default; val if absent) or val")
-    p.add_argument("--conf", type=float, default=None,
+    p.add_argument("--conf", type=real(0, 1), default=None,
                    help="absence threshold: detections below it count as not present (default: the model's, 0.5)")
-    p.add_argument("--iou", type=float, default=0.5, help="NMS IoU (default 0.5)")
-    p.add_argument("--limit", type=int, default=0, help="evaluate the first N images only")
-    p.add_argument("--out", type=Path, default=None, help="results folder (default MODEL/eval)")
+    p.add_argument("--iou", type=real(0, 1), default=0.5, help="NMS IoU (default 0.5)")
+    p.add_argument("--limit", type=integer(0, MAX_IMAGES), default=0, help="evaluate the first N images only (0: all)")
+    p.add_argument("--out", type=out_dir, default=None, help="results folder (default MODEL/eval)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir, out_stem
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     from lfd.sim.objects import ONESHOT9
@@ -24,16 +26,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--objects", nargs="+", default=None, choices=list(ONESHOT9), metavar="NAME",
                    help="objects to ask for (default: all nine; with --default-models: the embedded ones)")
-    p.add_argument("--trials", type=int, default=20, help="trials per object (seed 003: 20)")
-    p.add_argument("--seed", type=int, default=0, help="scene seed; trial seeds derive from it")
-    p.add_argument("--n-objects", type=int, default=4, help="objects on the mat per trial (target included)")
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "~1 trial/s at best; split the run by --seed"), default=20, help="trials per object (seed 003: 20)")
+    p.add_argument("--seed", type=SEED, default=0, help="scene seed; trial seeds derive from it")
+    p.add_argument("--n-objects", type=integer(1, 9, "the mat holds the nine objects at most"), default=4, help="objects on the mat per trial (target included)")
     p.add_argument("--prompt-model", type=Path, help="folder from `lfd train prompt`")
     p.add_argument("--detector", type=Path, help="folder from `lfd train detector`")
     p.add_argument("--cvrzs", type=Path, help="root of per-object folders from `lfd train cvrzs`")
     p.add_argument("--default-models", action="store_true",
                    help="use the models embedded in lfd (lfd/assets/pick; grasp regressor for the pen)")
-    p.add_argument("--rerun-dir", type=Path, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
-    p.add_argument("--out", type=Path, default=Path("eval/results/pick"), help="results stem: OUT.md, OUT.json")
+    p.add_argument("--rerun-dir", type=out_dir, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
+    p.add_argument("--out", type=out_stem, default="eval/results/pick", help="results stem: OUT.md, OUT.json")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 
@@ -44,8 +46,6 @@ def run(args: argparse.Namespace) -> int:
     from lfd.policies.pick import default_models, embedded_objects
     from lfd.sim.objects import ONESHOT9
 
-    if args.trials < 1 or not 1 <= args.n_objects <= 9:
-        raise LfdUserError(f"--trials {args.trials} must be >= 1 and --n-objects {args.n_objects} in 1..9")
     if args.default_models:
         args.objects = args.objects or embedded_objects()
         m = default_models(objects=args.objects)

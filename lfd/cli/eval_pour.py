@@ -17,19 +17,21 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("pour", help="pour from one demo on the simulated Panda: tables 9.1-9.3, baseline, DTW",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--dataset", type=Path, nargs="+", required=True,
                    help="LeRobot dataset root(s) from `lfd dataset build`, one per demo material; the first is the main demo")
-    p.add_argument("--trials", type=int, default=3, help="seeded trials per table cell")
-    p.add_argument("--seed", type=int, default=0, help="first placement seed (trial i uses seed + i)")
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "~1 trial/s at best; split the run by --seed"), default=3, help="seeded trials per table cell")
+    p.add_argument("--seed", type=SEED, default=0, help="first placement seed (trial i uses seed + i)")
     p.add_argument("--suite", choices=("tables", "own"), default="tables",
                    help="tables: Tables 9.1-9.3 and the baseline; own: the demo's own containers only")
     p.add_argument("--baseline", action="store_true", help="with --suite own: run the DINOBot-style baseline")
-    p.add_argument("--rerun-dir", type=Path, default=None, help="one .rrd per trial of the demo's own cell")
-    p.add_argument("--out-dir", type=Path, default=Path("eval/results"), help="where pour.md / pour.json go")
+    p.add_argument("--rerun-dir", type=out_dir, default=None, help="one .rrd per trial of the demo's own cell")
+    p.add_argument("--out-dir", type=out_dir, default="eval/results", help="where pour.md / pour.json go")
     p.set_defaults(func=run)
 
 
@@ -50,12 +52,8 @@ def _materials(roots: list[Path]) -> dict[str, Path]:
 
 def run(args) -> int:
     from lfd.cli.main import command_line
-    from lfd.errors import LfdUserError
 
-    if args.trials < 1:
-        raise LfdUserError(f"--trials {args.trials}: must be at least 1")
     datasets = _materials(args.dataset)
-    args.out_dir.mkdir(parents=True, exist_ok=True)
     if args.suite == "own":
         from lfd.eval.pour import evaluate_pour
 

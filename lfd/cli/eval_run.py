@@ -20,7 +20,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-MAX_EPISODES = 10_000
+from lfd.cli.args import MAX_TRIALS, SEED, check_writable, device, integer, out_dir, out_stem
+
+MAX_EPISODES = MAX_TRIALS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,19 +30,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", choices=("pour", "pick"), help="the environment (lfd/Pour-v0, lfd/Pick-v0)")
     p.add_argument("--policy", help="a registered policy (see --list)")
-    p.add_argument("--episodes", type=int, default=3, help=f"trials, 1..{MAX_EPISODES} (default 3)")
-    p.add_argument("--seed", type=int, default=0, help="first env seed; trial i uses seed + i (default 0)")
+    p.add_argument("--episodes", type=integer(1, MAX_EPISODES, "~1 trial/s at best; split the run by --seed"), default=3, help=f"trials, 1..{MAX_EPISODES} (default 3)")
+    p.add_argument("--seed", type=SEED, default=0, help="first env seed; trial i uses seed + i (default 0)")
     p.add_argument("--dataset", type=Path, nargs="+", default=(), help="pour: LeRobot dataset root(s) of demos")
-    p.add_argument("--episode", type=int, default=0, help="pour: the demo episode in each dataset (default 0)")
+    p.add_argument("--episode", type=integer(0, 10**7), default=0, help="pour: the demo episode in each dataset (default 0)")
     p.add_argument("--prompt-model", type=Path, help="pick: `lfd train prompt` folder (default: embedded)")
     p.add_argument("--detector", type=Path, help="pick: `lfd train detector` folder (default: embedded)")
     p.add_argument("--cvrzs", type=Path, help="pick: root of `lfd train cvrzs` folders (default: embedded)")
     p.add_argument("--target", help="pick: the object to ask for (default: drawn from each trial's seed)")
     p.add_argument("--checkpoint", type=Path, help="lerobot: a pretrained_model folder of lerobot-train")
-    p.add_argument("--device", default="cpu", help="lerobot: torch device (default cpu)")
-    p.add_argument("--max-steps", type=int, default=None, help="control steps before a trial is cut (env default)")
-    p.add_argument("--rerun-dir", type=Path, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
-    p.add_argument("--out", type=Path, help="results stem: OUT.md, OUT.json (default eval/results/run_<task>_<policy>)")
+    p.add_argument("--device", type=device, default="cpu", help="lerobot: torch device (default cpu)")
+    p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None, help="control steps before a trial is cut (env default)")
+    p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
+    p.add_argument("--out", type=out_stem, help="results stem: OUT.md, OUT.json (default eval/results/run_<task>_<policy>)")
     p.add_argument("--list", action="store_true", help="list the tasks and the policies each can run, then exit")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -62,12 +64,6 @@ def _check(args) -> None:
     if args.task is None or args.policy is None:
         raise LfdUserError("pass --task and --policy (see `lfd eval run --list`)")
     POLICIES.get(args.policy)
-    if not 1 <= args.episodes <= MAX_EPISODES:
-        raise LfdUserError(f"--episodes {args.episodes}: must lie in 1..{MAX_EPISODES}")
-    if args.seed < 0:
-        raise LfdUserError(f"--seed {args.seed}: must be >= 0")
-    if args.max_steps is not None and not 1 <= args.max_steps <= 100_000:
-        raise LfdUserError(f"--max-steps {args.max_steps}: must lie in 1..100000")
     for root in args.dataset:
         if not (root / "meta" / "info.json").is_file():
             raise LfdUserError(f"--dataset {root}: not a LeRobot dataset root (no meta/info.json); "
@@ -108,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
                          args.checkpoint, args.device)
     out = args.out or Path(f"eval/results/run_{args.task}_{args.policy}")
+    check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
     env_kwargs, meter_kwargs = scene(args)
     episodes = [Episode(args.seed + i) for i in range(args.episodes)]
     trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs, rerun_dir=args.rerun_dir,

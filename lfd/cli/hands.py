@@ -12,6 +12,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from lfd.cli.args import MAX_FRAMES, integer, out_file
 from lfd.errors import LfdUserError
 
 DESCRIPTION = """\
@@ -38,20 +39,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("input", type=Path, metavar="IMAGE_OR_VIDEO",
                    help="a .jpg/.png/... image or a .mp4/.avi/.mov/... video")
-    p.add_argument("--out", required=True, type=Path, help="keypoints JSON to write")
-    p.add_argument("--overlay", type=Path, default=None,
+    p.add_argument("--out", required=True, type=out_file(".json"), help="keypoints JSON to write")
+    p.add_argument("--overlay", type=out_file(".png", ".jpg", ".jpeg", ".mp4", ".avi"), default=None,
                    help="also draw the hands: .png/.jpg for an image, .mp4/.avi for a video")
     p.add_argument("--config", type=Path, default=None, help="YAML with HandsConfig fields (configs/hands.yaml)")
     p.add_argument("--model", type=Path, default=None, help="hand_landmarker.task to use")
-    p.add_argument("--num-hands", type=int, default=None, help="most hands per frame (default 2)")
-    p.add_argument("--video-width", type=int, default=None,
+    p.add_argument("--num-hands", type=integer(1, 8), default=None, help="most hands per frame (default 2)")
+    p.add_argument("--video-width", type=integer(0, 7680), default=None,
                    help="resize video frames to this width for detection (default 640; 0 = native)")
-    p.add_argument("--search-every", type=int, default=None,
+    p.add_argument("--search-every", type=integer(1, 1000), default=None,
                    help="videos: while no hand is in view, look on every n-th frame only (default 2; "
                         "1 = every frame); a hand coming into view is found up to n-1 frames late")
     p.add_argument("--no-smooth", action="store_true", help="videos: keep MediaPipe's raw keypoints")
     p.add_argument("--no-rescue", action="store_true", help="images: skip the second pass for missed hands")
-    p.add_argument("--max-frames", type=int, default=None, help="videos: stop after this many frames")
+    p.add_argument("--max-frames", type=integer(1, MAX_FRAMES), default=None, help="videos: stop after this many frames")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=run)
 
@@ -88,13 +89,9 @@ def _kind(path: Path) -> str:
 
 
 def _check_outputs(args: argparse.Namespace, kind: str) -> None:
-    if args.out.suffix.lower() != ".json":
-        raise LfdUserError(f"{args.out}: --out must be a .json file")
     allowed = (".png", ".jpg", ".jpeg") if kind == "image" else (".mp4", ".avi")
     if args.overlay and args.overlay.suffix.lower() not in allowed:
         raise LfdUserError(f"{args.overlay}: a {kind} overlay must end in {' or '.join(allowed)}")
-    if args.max_frames is not None and args.max_frames < 1:
-        raise LfdUserError(f"--max-frames {args.max_frames}: must be >= 1")
 
 
 def _image_overlay(track, image: Path, out: Path) -> None:

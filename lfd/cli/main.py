@@ -15,6 +15,7 @@ import os
 import sys
 
 from lfd import __version__
+from lfd.cli.args import LfdParser
 from lfd.cli.registry import register_modules
 from lfd.errors import LfdUserError
 
@@ -35,7 +36,7 @@ VERBS: dict[str, str] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = LfdParser(
         prog="lfd",
         description="Learning from demonstration: demo recordings -> LeRobot datasets -> models -> "
         "evaluation on simulated robots in MuJoCo, viewable in rerun.",
@@ -57,7 +58,10 @@ def command_line(args: argparse.Namespace) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:   # --help (0) or a bad flag (2, its one line already printed)
+        return exc.code if isinstance(exc.code, int) else 2
     args.argv = argv
     func = getattr(args, "func", None)
     if func is None:
@@ -67,6 +71,17 @@ def main(argv: list[str] | None = None) -> int:
         return int(func(args) or 0)
     except LfdUserError as exc:
         print(f"lfd: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if exc.filename is None:
+            raise
+        # the machine said no to a path the user gave (permissions, a full disk, a file where a
+        # folder should be): their input, so one line and the fix, not a traceback
+        print(f"lfd: error: {exc.filename}: {exc.strerror}; check the path and that it can be written",
+              file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("lfd: error: out of memory; ask for less (a smaller --n, --workers or --max-frames)", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("lfd: interrupted", file=sys.stderr)

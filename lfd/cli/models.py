@@ -13,6 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from lfd.cli.args import out_file, real
 from lfd.errors import LfdUserError
 from lfd.registry import Registry
 
@@ -67,11 +68,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     f = s.add_parser("fetch", help="download or build a model file", description=FETCH_DESCRIPTION,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
     f.add_argument("name", help=f"one of: {', '.join(MODEL_FILES.names())}")
-    f.add_argument("--dest", type=Path, default=None, help="write here instead (default: `lfd models path NAME`)")
+    f.add_argument("--dest", type=out_file(".task"), default=None, help="write here instead (default: `lfd models path NAME`)")
     f.add_argument("--force", action="store_true", help="fetch again even if the file exists")
     f.add_argument("--from-wheel", type=Path, default=None, help="build from this local mediapipe 0.10.x wheel")
     f.add_argument("--url", default=None, help="download from this URL (default: the official one)")
-    f.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for the download")
+    f.add_argument("--timeout", type=real(0, 600, lo_open=True), default=10.0, help="seconds to wait for the download")
     f.set_defaults(func=run_fetch)
 
 

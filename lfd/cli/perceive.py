@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lfd.cli.args import MAX_FRAMES, integer, out_file
+
 DESCRIPTION = """\
 Extract the containers of an RGB-D demo folder (rgb.mp4, depth/*.png, camera.json): segment
 each frame (--segmenter: depth = objects standing on the RANSAC table plane, color = HSV ranges,
@@ -29,13 +31,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("perceive", help="containers of a demo folder -> tracked cylinders (tracks file)",
                        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--demo", required=True, type=Path, help="demo folder (see datasets/README.md)")
-    p.add_argument("--out", required=True, type=Path, help="tracks file to write: .parquet or .json")
+    p.add_argument("--out", required=True, type=out_file(".parquet", ".json"), help="tracks file to write: .parquet or .json")
     p.add_argument("--config", type=Path, default=None, help="YAML with PerceptionConfig fields "
                    "(configs/perception.yaml)")
     p.add_argument("--segmenter", default=None, help="segmenter backend: depth, color or mask "
                    "(default: the config's, depth)")
     p.add_argument("--prompt", default=None, help="text prompt for the segmenter (default: container)")
-    p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--max-frames", type=integer(1, MAX_FRAMES), default=None, help="stop after this many frames")
     p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     p.set_defaults(func=run)
 
@@ -52,10 +54,6 @@ def run(args: argparse.Namespace) -> int:
         cfg.segmenter.backend = args.segmenter
     if args.prompt is not None:
         cfg.prompt = args.prompt
-    if args.out.suffix.lower() not in (".parquet", ".json"):
-        from lfd.errors import LfdUserError
-
-        raise LfdUserError(f"{args.out}: tracks are written as .parquet or .json; change the suffix")
     tracks = perceive_demo(args.demo, cfg, progress=not args.quiet, limit=args.max_frames)
     write_tracks(tracks, args.out, demo=args.demo, cfg=cfg)
     if not args.quiet:

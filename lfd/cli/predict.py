@@ -16,17 +16,19 @@ import argparse
 import json
 from pathlib import Path
 
+from lfd.cli.args import in_file, out_file, real
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("predict", help="detect objects; with a prompt, the one it asks for, drawn",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("prompt", nargs="?", default=None, help='what to pick, e.g. "pick up the pen"')
-    p.add_argument("--image", type=Path, required=True, help="image file (BGR/RGB, any size)")
+    p.add_argument("--image", type=in_file, required=True, help="image file (BGR/RGB, any size)")
     p.add_argument("--detector", type=Path, required=True, help="model folder from `lfd train detector`")
     p.add_argument("--prompt-model", type=Path, default=None, help="model folder from `lfd train prompt`")
     p.add_argument("--text-encoder-weights", default=None, help="override the prompt model's encoder folder")
-    p.add_argument("--conf", type=float, default=None, help="absence threshold (default: the detector's)")
-    p.add_argument("--out", type=Path, default=None, help="drawn image (default <image>_pred.png)")
+    p.add_argument("--conf", type=real(0, 1), default=None, help="absence threshold (default: the detector's)")
+    p.add_argument("--out", type=out_file(".png", ".jpg", ".jpeg"), default=None, help="drawn image (default <image>_pred.png)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
 
@@ -39,6 +41,10 @@ def run(args: argparse.Namespace) -> int:
     from lfd.models.detector.data import read_image
     from lfd.models.detector.plots import draw_detections
 
+    if args.out is None:
+        from lfd.cli.args import check_writable
+
+        check_writable(args.image.with_name(args.image.stem + "_pred.png"), "--out (default)", folder=False)
     if args.prompt is not None and args.prompt_model is None:
         raise LfdUserError("a prompt needs --prompt-model DIR (from `lfd train prompt`)")
     target = _classify(args) if args.prompt is not None else None
@@ -48,7 +54,10 @@ def run(args: argparse.Namespace) -> int:
     boxes, scores, cls = det.predict([img], conf=0.001)[0]
     result, keep = _select(target, det.names, boxes, scores, cls, conf)
     out = args.out or args.image.with_name(args.image.stem + "_pred.png")
-    cv2.imwrite(str(out), draw_detections(img, (boxes[keep], scores[keep], cls[keep]), det.names))
+    ok, buf = cv2.imencode(out.suffix, draw_detections(img, (boxes[keep], scores[keep], cls[keep]), det.names))
+    from lfd.fileio import atomic_write
+
+    atomic_write(out, buf.tobytes())   # raises (one line, exit 2) where it cannot be written
     result["image_out"] = str(out)
     print(json.dumps(result) if args.json else result["message"])
     return 0 if result["found"] else 1

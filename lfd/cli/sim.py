@@ -11,6 +11,7 @@ import argparse
 import json
 from pathlib import Path
 
+from lfd.cli.args import MAX_SECONDS, SEED, integer, out_dir, real
 from lfd.errors import LfdUserError
 
 RECORDABLE = ("pour", "panda_pour")  # scenes with a source and a target container for the demonstrator
@@ -34,16 +35,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "and material counts).  Format: datasets/README.md.  Choices not given are drawn from --seed.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     r.add_argument("--scene", default="pour", help="scene name (see `lfd sim scenes`)")
-    r.add_argument("--seed", type=int, default=0, help="seed for container pair, placement, speed, tilt, count")
-    r.add_argument("--out", required=True, type=Path, help="new (or empty) output folder")
-    r.add_argument("--duration", type=float, default=None, help="seconds of demo (default: 9-11 s from the seed)")
+    r.add_argument("--seed", type=SEED, default=0, help="seed for container pair, placement, speed, tilt, count")
+    r.add_argument("--out", required=True, type=out_dir, help="new (or empty) output folder")
+    r.add_argument("--duration", type=real(0.0, MAX_SECONDS, lo_open=True, why="10 min at 30 fps is ~6 GB of depth frames"),
+                   default=None, help="seconds of demo (default: 9-11 s from the seed)")
     r.add_argument("--source", default=None, help="source container (default: from the seed)")
     r.add_argument("--target", default=None, help="target container (default: from the seed)")
     r.add_argument("--material", default=None, help="pouring material (default: from the seed)")
-    r.add_argument("--n-material", type=int, default=None, help="number of material pieces")
-    r.add_argument("--width", type=int, default=640, help="image width in pixels")
-    r.add_argument("--height", type=int, default=480, help="image height in pixels")
-    r.add_argument("--fps", type=int, default=30, help="frames per second")
+    r.add_argument("--n-material", type=integer(1, 500, "more pieces than a cup holds"), default=None, help="number of material pieces")
+    r.add_argument("--width", type=integer(16, 4096), default=None, help="image width in pixels (default: the "
+                   "camera config's, else 640)")
+    r.add_argument("--height", type=integer(16, 4096), default=None, help="image height in pixels (default: the "
+                   "camera config's, else 480)")
+    r.add_argument("--fps", type=integer(1, 240), default=None, help="frames per second (default: the camera "
+                   "config's, else 30)")
     r.add_argument("--camera-config", type=Path, default=None,
                    help="YAML with CameraConfig fields (width, height, fovy_deg, position, lookat, fps, "
                    "depth_max); flags above override it")
@@ -57,8 +62,9 @@ def _camera(args):
     from lfd.sim.camera import CameraConfig
 
     base = load_yaml(CameraConfig, args.camera_config) if args.camera_config else CameraConfig()
+    flags = {k: getattr(args, k) for k in ("width", "height", "fps") if getattr(args, k) is not None}
     try:
-        return replace(base, width=args.width, height=args.height, fps=args.fps)
+        return replace(base, **flags)
     except ValueError as exc:
         raise LfdUserError(str(exc)) from None
 
@@ -74,8 +80,6 @@ def run_record(args) -> int:
     for name, reg in ((args.source, CONTAINERS), (args.target, CONTAINERS), (args.material, MATERIALS)):
         if name is not None:
             reg.get(name)
-    if args.duration is not None and args.duration <= 0:
-        raise LfdUserError(f"--duration {args.duration}: must be positive seconds")
     check_out_dir(args.out)
     camera = _camera(args)
     try:

@@ -22,6 +22,7 @@ import shlex
 import time
 from pathlib import Path
 
+from lfd.cli.args import MAX_IMAGES, SEED, integer, out_dir, real
 from lfd.errors import LfdUserError
 
 DEFAULT_OUT = Path("outputs/cvrzs")
@@ -64,10 +65,15 @@ def apply_overrides(job, args: argparse.Namespace):
 # ---- the parser ---------------------------------------------------------------------------------
 
 def _lr_stages(text: str) -> tuple[float, ...]:
+    rate = real(0.0, 1.0, lo_open=True)
     try:
-        return tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}': give learning rates separated by commas, e.g. 0.006,0.001") from None
+        stages = tuple(rate(v) for v in text.split(","))
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"'{text}': give learning rates in (0, 1] separated by commas, "
+                                         "e.g. 0.006,0.001") from None
+    if len(stages) > 10:
+        raise argparse.ArgumentTypeError(f"'{text}': at most 10 stages")
+    return stages
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -78,23 +84,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     which.add_argument("--object", action="append", dest="objects", metavar="NAME", help="object class (repeat)")
     which.add_argument("--all-objects", action="store_true", help="every object class of the set")
     p.add_argument("--config", type=Path, default=None, help="job recipe YAML (default: the small CPU recipe)")
-    p.add_argument("--out", type=Path, default=None, help=f"model folders go to OUT/<object> (default {DEFAULT_OUT}/<set>)")
-    p.add_argument("--results", type=Path, default=None, help="write RESULTS.md and RESULTS.json (default OUT/results)")
+    p.add_argument("--out", type=out_dir, default=None, help=f"model folders go to OUT/<object> (default {DEFAULT_OUT}/<set>)")
+    p.add_argument("--results", type=out_dir, default=None, help="write RESULTS.md and RESULTS.json (default OUT/results)")
     p.add_argument("--resume", action="store_true", help="continue model folders that exist (same settings)")
     g = p.add_argument_group("recipe overrides")
     g.add_argument("--backbone", help="backbone name (lfd.models.backbones: resnet34, resnet_tiny, ...)")
-    g.add_argument("--input-size", type=int, help="network input size, px")
+    g.add_argument("--input-size", type=integer(32, 1024), help="network input size, px")
     g.add_argument("--angle-encoding", choices=("doubled", "scaled"), help="A as (cos 2A, sin 2A) or (A mod pi)/pi")
     g.add_argument("--pretrained-weights", help="local state dict of the full torchvision backbone")
-    g.add_argument("--k", type=int, help="members = folds")
-    g.add_argument("--seed", type=int, help="folds, initialisation, batch order")
+    g.add_argument("--k", type=integer(1, 100), help="members = folds")
+    g.add_argument("--seed", type=SEED, help="folds, initialisation, batch order")
     g.add_argument("--lr-stages", type=_lr_stages, help="Adam learning rates, e.g. 0.006,0.001,0.0001")
-    g.add_argument("--epochs", type=int, help="at most, per learning-rate stage")
-    g.add_argument("--patience", type=int, help="epochs without a better validation loss")
-    g.add_argument("--batch-size", type=int)
-    g.add_argument("--max-crops", type=int, help="training crops per object")
-    g.add_argument("--max-test-crops", type=int, help="test crops per object")
-    g.add_argument("--threads", type=int, help="torch CPU threads")
+    g.add_argument("--epochs", type=integer(1, 100_000), help="at most, per learning-rate stage")
+    g.add_argument("--patience", type=integer(1, 100_000), help="epochs without a better validation loss")
+    g.add_argument("--batch-size", type=integer(1, 4096))
+    g.add_argument("--max-crops", type=integer(1, MAX_IMAGES), help="training crops per object")
+    g.add_argument("--max-test-crops", type=integer(1, MAX_IMAGES), help="test crops per object")
+    g.add_argument("--threads", type=integer(1, 256), help="torch CPU threads")
     p.set_defaults(func=run)
 
 

@@ -14,6 +14,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from lfd.cli.args import MAX_IMAGES, SEED, device, integer, out_dir, real
+
 BACKEND_HELP = """\
 backends (--backend, registry lfd.models.detector.backends.BACKENDS):
   libreyolo  LibreYOLO 1.6 (MIT): --model yolox-n (default), yolox-t, yolox-s, yolo9-t, yolo9-s,
@@ -39,21 +41,21 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--data", default=None, help="YOLO data.yaml (names + train/val|test folders)")
     p.add_argument("--backend", default=None, help="libreyolo (default) or tiny; see below")
     p.add_argument("--model", default=None, help="architecture of the backend (see below)")
-    p.add_argument("--imgsz", type=int, default=None, help="square input size, multiple of 32 (default 416)")
-    p.add_argument("--epochs", type=int, default=None, help="passes over the training images (default 30)")
-    p.add_argument("--batch", type=int, default=None, help="images per step (default 16)")
-    p.add_argument("--lr", type=float, default=None, help="peak learning rate (default 0.002)")
-    p.add_argument("--cpu-budget-min", type=float, default=None,
+    p.add_argument("--imgsz", type=integer(32, 2048), default=None, help="square input size, multiple of 32 (default 416)")
+    p.add_argument("--epochs", type=integer(1, 100_000), default=None, help="passes over the training images (default 30)")
+    p.add_argument("--batch", type=integer(1, 4096), default=None, help="images per step (default 16)")
+    p.add_argument("--lr", type=real(0, 1, lo_open=True), default=None, help="peak learning rate (default 0.002)")
+    p.add_argument("--cpu-budget-min", type=real(0, 100_000, lo_open=True), default=None,
                    help="tiny: stop after this many minutes of process CPU time (all threads), annealing the "
                    "rate to fit (default: none, epochs only)")
-    p.add_argument("--time-budget-min", type=float, default=None,
+    p.add_argument("--time-budget-min", type=real(0, 100_000, lo_open=True), default=None,
                    help="tiny: the same for wall-clock minutes (on a shared machine; default: none)")
-    p.add_argument("--max-train-images", type=int, default=None, help="train on a seeded random subset")
-    p.add_argument("--conf", type=float, default=None, help="absence threshold stored with the model (default 0.5)")
-    p.add_argument("--seed", type=int, default=None, help="random seed (default 0)")
-    p.add_argument("--device", default=None, help="cpu (default) or cuda")
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's)")
-    p.add_argument("--out", type=Path, default=None, help="model folder (default outputs/detector/<data folder>)")
+    p.add_argument("--max-train-images", type=integer(1, MAX_IMAGES), default=None, help="train on a seeded random subset")
+    p.add_argument("--conf", type=real(0, 1), default=None, help="absence threshold stored with the model (default 0.5)")
+    p.add_argument("--seed", type=SEED, default=None, help="random seed (default 0)")
+    p.add_argument("--device", type=device, default=None, help="cpu (default) or cuda")
+    p.add_argument("--threads", type=integer(1, 256), default=None, help="torch CPU threads (default: torch's)")
+    p.add_argument("--out", type=out_dir, default=None, help="model folder (default outputs/detector/<data folder>)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 

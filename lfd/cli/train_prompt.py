@@ -19,6 +19,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from lfd.cli.args import SEED, integer, out_dir, real
+
 FLAGS = {"encoder": "encoder", "text_encoder_weights": "encoder_weights", "threshold": "threshold",
          "epochs": "epochs", "seed": "seed", "templates_per_object": "templates_per_object"}
 
@@ -32,12 +34,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--encoder", default=None, help="minilm (default, 384-d) or clip (512-d, needs weights)")
     p.add_argument("--text-encoder-weights", default=None,
                    help="local encoder folder: a Hugging Face CLIP checkpoint for --encoder clip")
-    p.add_argument("--threshold", type=float, default=None, help="reject prompts below this confidence (default 0.5)")
-    p.add_argument("--epochs", type=int, default=None, help="passes over the sentences (default 60)")
-    p.add_argument("--templates-per-object", type=int, default=None, help="0 = all 3 608 templates")
-    p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--out", type=Path, default=Path("outputs/prompt"), help="model folder (default outputs/prompt)")
-    p.add_argument("--results", type=Path, default=None, help="also write RESULTS.md / RESULTS.json here")
+    p.add_argument("--threshold", type=real(0, 1), default=None, help="reject prompts below this confidence (default 0.5)")
+    p.add_argument("--epochs", type=integer(1, 100_000), default=None, help="passes over the sentences (default 60)")
+    p.add_argument("--templates-per-object", type=integer(0, 100_000), default=None, help="0 = all 3 608 templates")
+    p.add_argument("--seed", type=SEED, default=None)
+    p.add_argument("--out", type=out_dir, default="outputs/prompt", help="model folder (default outputs/prompt)")
+    p.add_argument("--results", type=out_dir, default=None, help="also write RESULTS.md / RESULTS.json here")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
 

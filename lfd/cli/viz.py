@@ -10,13 +10,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lfd.cli.args import integer, out_file
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("viz", help="view a dataset episode in rerun", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("root", type=Path, help="dataset root (from `lfd dataset build`)")
-    p.add_argument("--episode", type=int, default=0, help="episode index")
-    p.add_argument("--save", type=Path, default=None, help="write an .rrd file instead of opening the viewer")
+    p.add_argument("--episode", type=integer(0, 10**7), default=0, help="episode index")
+    p.add_argument("--save", type=out_file(".rrd"), default=None, help="write an .rrd file instead of opening the viewer")
     p.set_defaults(func=run)
 
 

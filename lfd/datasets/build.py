@@ -22,6 +22,7 @@ import hashlib
 import json
 import os
 import shutil
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict
 from pathlib import Path
@@ -35,6 +36,7 @@ from lfd.datasets.extract import (EpisodeData, ExtractOptions, PartResult, assem
 from lfd.datasets.features import VIDEO_CODECS, build_features, depth_encoder, rgb_encoder
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
+from lfd.fileio import partial_path
 
 BUILD_FILE = "meta/lfd_build.json"
 QUEUE = 30  # frames buffered per video stream before add_frame waits for the encoder
@@ -75,6 +77,8 @@ def _cache(out: Path, plan: dict, resume: bool) -> Path:
     cache = out.parent / f"{out.name}.lfd-build"
     plan_file = cache / "plan.json"
     if cache.exists() and not (resume and plan_file.is_file() and json.loads(plan_file.read_text()) == plan):
+        why = "its inputs or options differ" if resume else "--resume reuses its extracted episodes"
+        print(f"lfd: note: removing {cache}, left by an interrupted build ({why})", file=sys.stderr)
         shutil.rmtree(cache)
     cache.mkdir(parents=True, exist_ok=True)
     plan_file.write_text(json.dumps(plan, indent=1))
@@ -308,8 +312,7 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     if _check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
     cache = _cache(out, plan, resume)
-    tmp = out.parent / f".{out.name}.partial"
-    shutil.rmtree(tmp, ignore_errors=True)
+    tmp = partial_path(out)
     report = _write_all(sources, cache, tmp, plan, opts, workers, progress)
     write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
     summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),

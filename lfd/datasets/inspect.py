@@ -35,20 +35,24 @@ def dataset_info(root: str | Path) -> dict:
             "quality": quality}
 
 
-def _video_frames(path: Path) -> int:
+def _video_frames(path: Path) -> int | str:
+    """Frames a video decodes to, or why it does not (a truncated or foreign file)."""
     import av
 
-    with av.open(str(path)) as c:
-        return sum(1 for _ in c.decode(video=0))
+    try:
+        with av.open(str(path)) as c:
+            return sum(1 for _ in c.decode(video=0))
+    except (av.error.FFmpegError, OSError, ValueError) as exc:
+        return f"video does not decode, truncated or damaged ({type(exc).__name__}: {str(exc)[:100]})"
 
 
 def validate_dataset(root: str | Path) -> list[str]:
     """Schema, frame counts against the videos, monotonic timestamps, finite values, calibration."""
-    from lfd.datasets.local import missing_files
+    from lfd.datasets.local import damage
 
     root = Path(root)
-    if (root / "meta" / "info.json").is_file() and (missing := missing_files(root)):
-        return [f"{m}: missing or unreadable" for m in missing]   # damage is a finding, not a Hub download
+    if (root / "meta" / "info.json").is_file() and (found := damage(root)):
+        return found   # damage is a finding, not a Hub download
     ds = _load(root)
     problems: list[str] = []
     data = ds.hf_dataset.with_format("numpy")
@@ -78,8 +82,11 @@ def validate_dataset(root: str | Path) -> list[str]:
                 problems.append(f"{path}: episode {e} spans {(end - start) * ds.fps:.1f} frames, data has {n}")
     for key in ds.meta.video_keys:
         files = sorted((root / "videos" / key).rglob("*.mp4"))
-        total = sum(_video_frames(p) for p in files)
-        if total != ds.meta.total_frames:
+        counts = {p: _video_frames(p) for p in files}
+        torn = [f"{p.relative_to(root)}: {why}" for p, why in counts.items() if isinstance(why, str)]
+        problems += torn
+        total = sum(n for n in counts.values() if not isinstance(n, str))
+        if not torn and total != ds.meta.total_frames:
             problems.append(f"videos/{key}: {total} decoded frames != {ds.meta.total_frames} data frames")
     try:
         read_dataset_calibration(root)

@@ -2,8 +2,8 @@
 
 lerobot 0.6.1 falls back to downloading from the Hugging Face Hub when a local root lacks a file
 (a missing meta/episodes folder, a data parquet, a video): offline that ends in a network
-traceback, online it would fetch someone else's dataset.  `missing_files` lists what a root lacks
-before lerobot is asked; `open_dataset` refuses such a root with one line naming the file, and
+traceback, online it would fetch someone else's dataset.  `damage` lists what a root lacks (or
+holds torn: JSON, parquet) before lerobot is asked; `open_dataset` refuses such a root with one line naming the file, and
 opens a complete one with the Hub switched off.
 
     from lfd.datasets.local import open_dataset
@@ -20,31 +20,81 @@ from pathlib import Path
 from lfd.errors import LfdUserError
 
 REQUIRED = ("meta/info.json", "meta/tasks.parquet")
+JSON_FILES = ("meta/info.json", "meta/stats.json")   # stats.json is optional; info.json is not
 
 
-def missing_files(root: str | Path) -> list[str]:
-    """Files a local v3 dataset root needs and lacks (paths relative to it); [] when complete."""
-    root = Path(root)
-    out = [f for f in REQUIRED if not (root / f).is_file()]
-    if out:
-        return out
-    episodes = sorted((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
-    if not episodes:
-        return ["meta/episodes/chunk-000/file-000.parquet"]
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0][:120] if str(exc) else ""
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _parquet_problem(path: Path) -> str | None:
+    """Why a parquet file cannot be read (its footer and schema), or None."""
+    import pyarrow.parquet as pq
+
     try:
-        info = json.loads((root / "meta" / "info.json").read_text())
-        import pandas as pd
+        pq.read_metadata(path)
+    except Exception as exc:  # noqa: BLE001 - a torn file raises whatever pyarrow raises
+        return f"unreadable parquet, truncated or not a parquet file ({_first_line(exc)})"
+    return None
 
-        ep = pd.concat([pd.read_parquet(p) for p in episodes])
-    except Exception as exc:  # noqa: BLE001 - a torn JSON or parquet is damage to report, whatever its type
-        return [f"meta/ (unreadable: {type(exc).__name__}: {str(exc).splitlines()[0][:100] if str(exc) else ''})"]
+
+def _video_problem(path: Path) -> str | None:
+    """Why a video file does not open as a video (a truncated MP4 loses its index), or None."""
+    import av
+
+    try:
+        with av.open(str(path)) as c:
+            if not c.streams.video:
+                return "holds no video stream"
+    except (av.error.FFmpegError, OSError, ValueError) as exc:
+        return f"video does not open, truncated or damaged ({type(exc).__name__})"
+    return None
+
+
+def _needed(root: Path, info: dict, episodes: list[Path]) -> set[str]:
+    import pandas as pd
+
+    ep = pd.concat([pd.read_parquet(p) for p in episodes])
     need = {info["data_path"].format(chunk_index=int(c), file_index=int(f))
             for c, f in zip(ep["data/chunk_index"], ep["data/file_index"])}
     for key, spec in info.get("features", {}).items():
         if spec.get("dtype") == "video" and f"videos/{key}/chunk_index" in ep:
             need |= {info["video_path"].format(video_key=key, chunk_index=int(c), file_index=int(f))
                      for c, f in zip(ep[f"videos/{key}/chunk_index"], ep[f"videos/{key}/file_index"])}
-    return sorted(p for p in need if not (root / p).is_file())
+    return need
+
+
+def damage(root: str | Path) -> list[str]:
+    """What is wrong with a local v3 dataset root's files, as `path: why` (relative paths), before
+    lerobot is asked: missing files, JSON that does not parse, parquet files that do not open.
+    [] when every file lerobot will read is there and opens (videos are decoded by validate)."""
+    root = Path(root)
+    out = [f"{f}: missing" for f in REQUIRED if not (root / f).is_file()]
+    for rel in JSON_FILES:
+        if (root / rel).is_file():
+            try:
+                json.loads((root / rel).read_text())
+            except (ValueError, UnicodeDecodeError) as exc:
+                out.append(f"{rel}: not valid JSON ({_first_line(exc)})")
+    if (root / "meta/tasks.parquet").is_file() and (why := _parquet_problem(root / "meta/tasks.parquet")):
+        out.append(f"meta/tasks.parquet: {why}")
+    episodes = sorted((root / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
+    if not episodes:
+        out.append("meta/episodes/chunk-000/file-000.parquet: missing")
+    out += [f"{p.relative_to(root)}: {why}" for p in episodes if (why := _parquet_problem(p))]
+    if out:
+        return out
+    try:
+        need = _needed(root, json.loads((root / "meta/info.json").read_text()), episodes)
+    except (KeyError, ValueError, TypeError) as exc:
+        return [f"meta/info.json or meta/episodes: inconsistent ({_first_line(exc)})"]
+    for rel in sorted(need):
+        if not (root / rel).is_file():
+            out.append(f"{rel}: missing")
+        elif (why := (_parquet_problem if rel.endswith(".parquet") else _video_problem)(root / rel)):
+            out.append(f"{rel}: {why}")
+    return out
 
 
 @contextlib.contextmanager
@@ -64,6 +114,20 @@ def hub_offline():
             os.environ["HF_HUB_OFFLINE"] = before_env
 
 
+@contextlib.contextmanager
+def _quiet_datasets():
+    """`datasets` logs a failed read at ERROR before raising it; the raised error is reported instead."""
+    import logging
+
+    log = logging.getLogger("datasets")
+    level = log.level
+    log.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
 def repo_id_of(root: Path) -> str:
     build = root / "meta" / "lfd_build.json"
     with contextlib.suppress(Exception):
@@ -78,13 +142,13 @@ def open_dataset(root: str | Path, episodes: list[int] | None = None, repo_id: s
     root = Path(root)
     if not (root / "meta" / "info.json").is_file():
         raise LfdUserError(f"{root}: not a LeRobot dataset (no meta/info.json); build one with `lfd dataset build`")
-    missing = missing_files(root)
-    if missing:
-        more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
-        raise LfdUserError(f"{root}: the dataset is damaged: {missing[0]} is missing{more}; rebuild it with "
+    found = damage(root)
+    if found:
+        more = f" and {len(found) - 1} more" if len(found) > 1 else ""
+        raise LfdUserError(f"{root}: the dataset is damaged: {found[0]}{more}; rebuild it with "
                            f"`lfd dataset build` (lfd dataset validate {root} lists what is wrong)")
     try:
-        with hub_offline():
+        with hub_offline(), _quiet_datasets():
             return LeRobotDataset(repo_id or repo_id_of(root), root=root, episodes=episodes, video_backend="pyav")
     except LfdUserError:
         raise

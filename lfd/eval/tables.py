@@ -66,8 +66,7 @@ def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, 
     demos = {m: dict(zip(("source", "target", "material"), demo_choice(root, 0))) for m, root in datasets.items()}
     main = next(iter(datasets))
     cells = list(_cells(demos, main))
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = Path(out_dir)   # made when the tables are written (a failure leaves no empty folder)
     own_cell = (demos[main]["source"], demos[main]["target"], demos[main]["material"])
     probe = E.make("pour", **env_kwargs_for(refs[main], *own_cell))
     policies = _policies(datasets, refs, probe.unwrapped.env_info)

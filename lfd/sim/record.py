@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 import shutil
-import tempfile
 from dataclasses import asdict
 from pathlib import Path
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from lfd import constants as C
 from lfd.errors import LfdUserError
+from lfd.fileio import partial_path, publish
 from lfd.sim.demonstrator import PourScript, randomize_demo
 from lfd.sim.scenes import CAMERA_NAME, TABLE_HEIGHT, SceneConfig, build_scene
 
@@ -121,8 +121,8 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
         duration=duration, camera=camera)
     cfg, cam = sc.config, sc.config.camera
 
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    tmp = partial_path(out)
+    tmp.mkdir()
     try:
         gt = _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress,
                             CameraRenderer, material_counts, cv2)
@@ -130,9 +130,7 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
         meta = _meta(scene, seed, cfg, script, n_frames)
         _write_json(tmp / C.DEMO_META, meta)
         _write_json(tmp / C.DEMO_GROUNDTRUTH, gt)
-        if out.exists():
-            out.rmdir()  # empty (checked above)
-        tmp.rename(out)
+        publish(tmp, out)   # an empty folder in the way was checked above
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

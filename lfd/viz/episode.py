@@ -104,8 +104,11 @@ def log_episode(root: str | Path, episode: int, save: str | Path | None = None, 
     ds = open_dataset(root, episodes=[episode], repo_id=ds.repo_id)
     cal = read_dataset_calibration(root, episode).get(C.CAMERA_NAME)
     rr.init(f"lfd-{Path(root).name}-episode-{episode}", spawn=spawn)
-    if save:
-        rr.save(str(save))
+    if save:   # written beside `save` and renamed when complete: a crash leaves no torn .rrd
+        from lfd.fileio import partial_path
+
+        tmp = partial_path(save)
+        rr.save(str(tmp))
     rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     if cal is not None:
         T = cal.world_from_camera
@@ -135,4 +138,7 @@ def log_episode(root: str | Path, episode: int, save: str | Path | None = None, 
                 _points_in_cylinders(rr, depth_m, cal.K, cal.world_from_camera, cyls)
     if save:
         rr.disconnect()
+        import os
+
+        os.replace(tmp, save)
     return len(ds)

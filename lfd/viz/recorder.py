@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd.envs import spec as S
+from lfd.fileio import partial_path
 from lfd.geometry.rotations import quat_z_to
 from lfd.viz import marks as M
 
@@ -33,8 +34,7 @@ class TrialRecorder:
         import rerun as rr
 
         self.rr, self.path = rr, Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._tmp = self.path.with_name(f".{self.path.name}.partial")
+        self._tmp = partial_path(self.path)
         self.rec = rr.RecordingStream(re.sub(r"[^A-Za-z0-9_-]", "_", app_id))   # rerun's entry-name rule
         self.rec.save(str(self._tmp))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)

@@ -20,8 +20,7 @@ def blocks(tmp_path_factory):
 
 
 def test_help_explains_the_subcommands(capsys):
-    with pytest.raises(SystemExit):
-        main(["augment", "--help"])
+    assert main(["augment", "--help"]) == 0
     text = capsys.readouterr().out
     for word in ("render-defaults", "check", "generate", "preview", "recipe", "SSIM", "--workers"):
         assert word in text

@@ -22,14 +22,14 @@ def no_network(monkeypatch):
 @pytest.mark.parametrize("damage", ["meta/episodes", "data", "videos/observation.images.front", "meta/tasks.parquet"])
 def test_damage_is_named_without_a_network_call(pour_dataset, tmp_path, damage, no_network, capsys):
     from lfd.cli.main import main
-    from lfd.datasets.local import missing_files, open_dataset
+    from lfd.datasets.local import damage as damage_of, open_dataset
 
     root = tmp_path / "ds"
     shutil.copytree(pour_dataset, root)
-    assert missing_files(root) == []
+    assert damage_of(root) == []
     target = root / damage
     shutil.rmtree(target) if target.is_dir() else target.unlink()
-    assert missing_files(root)
+    assert damage_of(root)
     with pytest.raises(LfdUserError, match="damaged"):
         open_dataset(root)
     assert main(["dataset", "validate", str(root)]) == 1                 # findings, exit 1

@@ -15,7 +15,7 @@ from lfd.cli.main import main
     (["--scene", "workspace"], "no scripted pour"),
     (["--source", "mug"], "unknown container 'mug'"),
     (["--material", "sand"], "unknown material 'sand'"),
-    (["--width", "0"], "must be positive"),
+    (["--width", "0"], "argument --width: 0: must be >= 16"),
     (["--duration", "-1"], "--duration"),
 ])
 def test_bad_flags(tmp_path, capsys, args, needle):

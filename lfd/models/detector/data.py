@@ -115,16 +115,13 @@ def _list_images(entry: str, root: Path, where: str) -> list[Path]:
 
 def load_data_yaml(path: str | Path) -> DataCard:
     """Parse and check a data.yaml; folders must exist (labels are checked when read)."""
-    import yaml
+    from lfd.config.base import read_yaml
 
     path = Path(path)
     if not path.is_file():
         raise LfdUserError(f"{path}: data.yaml not found; pass --data pointing at a YOLO data.yaml")
+    raw = read_yaml(path) or {}
     text = path.read_text()
-    try:
-        raw = yaml.safe_load(text) or {}
-    except yaml.YAMLError as exc:
-        raise LfdUserError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
     if not isinstance(raw, dict):
         raise LfdUserError(f"{path}:1: expected a mapping with names and train/val/test")
     if "names" not in raw:
@@ -132,7 +129,8 @@ def load_data_yaml(path: str | Path) -> DataCard:
     names = _parse_names(raw["names"], f"{path}:{_yaml_line(text, 'names')}")
     if "nc" in raw and int(raw["nc"]) != len(names):
         raise LfdUserError(f"{path}:{_yaml_line(text, 'nc')}: nc={raw['nc']} but {len(names)} names; make them agree")
-    root = Path(raw.get("path") or path.parent)
+    # no `path:` key: the folder of data.yaml (ultralytics' rule); a relative one is relative to it
+    root = Path(raw["path"]) if raw.get("path") else Path(".")
     root = root if root.is_absolute() else (path.parent / root).resolve()
     if not root.is_dir():
         raise LfdUserError(f"{path}:{_yaml_line(text, 'path')}: path '{raw.get('path')}' -> {root} does not exist")

@@ -1,0 +1,189 @@
+"""Checked flag types for every verb: bounded integers, finite floats in range, seeds, repo ids,
+devices, and output paths probed for writability before any work starts.
+
+    p.add_argument("--n", type=integer(1, MAX_IMAGES, "images (~10 h of generation here)"))
+    p.add_argument("--conf", type=real(0, 1))
+    p.add_argument("--seed", type=SEED, default=0)
+    p.add_argument("--out", type=out_file(".png"), required=True)
+
+A bad value ends in argparse's error path, which `LfdParser` prints as one line naming the flag
+(`lfd augment generate: error: argument --n: ...`) with exit status 2.  String defaults go
+through the same type, so a default output folder is checked too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import re
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+from lfd.errors import LfdUserError
+
+SEED_MAX = 2**32 - 1
+# Upper bounds of sizes, with the reason a user reads when one is hit.
+MAX_IMAGES = 1_000_000      # augment sets: ~40 GB of JPEGs and ~10 h at the measured 30 images/s
+MAX_TRIALS = 10_000         # evaluations: ~1 trial/s at best; split longer runs by --seed
+MAX_FRAMES = 10_000_000     # frame limits: a day of 30 fps video is 2.6 M frames
+MAX_SECONDS = 600.0         # recorded demos: 10 min at 30 fps is 18 000 RGB-D frames (~6 GB of depth PNGs)
+MAX_WORKERS = 64            # processes: each holds its own models (0.3-1 GB)
+
+
+class LfdParser(argparse.ArgumentParser):
+    """argparse with lfd's error path: one line on stderr, naming the verb, the flag and the fix,
+    and exit status 2 (argparse's default prints the whole usage first)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse's hook
+        hint = f" (see `{self.prog} --help`)" if "required" in message or "invalid choice" in message else ""
+        self.exit(2, f"{self.prog}: error: {message}{hint}\n")
+
+
+def integer(lo: int, hi: int | None = None, why: str = "") -> Callable[[str], int]:
+    """An int in [lo, hi]; `why` says what the upper limit protects (shown when it is hit)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text, 10)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"{value}: must be >= {lo}")
+        if hi is not None and value > hi:
+            raise argparse.ArgumentTypeError(f"{value}: at most {hi}" + (f" ({why})" if why else ""))
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def real(lo: float | None = None, hi: float | None = None, *, lo_open: bool = False, why: str = "") -> Callable[[str], float]:
+    """A finite float in [lo, hi] (or (lo, hi] with `lo_open`): nan and inf never pass."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{text}: must be a finite number")
+        if lo is not None and (value <= lo if lo_open else value < lo):
+            raise argparse.ArgumentTypeError(f"{text}: must be {'>' if lo_open else '>='} {lo:g}")
+        if hi is not None and value > hi:
+            raise argparse.ArgumentTypeError(f"{text}: at most {hi:g}" + (f" ({why})" if why else ""))
+        return value
+
+    parse.__name__ = "real"
+    return parse
+
+
+SEED = integer(0, SEED_MAX, "seeds are 32-bit")
+
+_REPO_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,95}/[A-Za-z0-9][A-Za-z0-9._-]{0,95}$")
+
+
+def repo_id(text: str) -> str:
+    """A Hugging Face style `owner/name`: one slash, no `..`, no path tricks."""
+    if not _REPO_ID.match(text) or ".." in text:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a dataset name; use owner/name, e.g. lfd/pour "
+                                         "(letters, digits, . _ -; one slash; no ..)")
+    return text
+
+
+def device(text: str) -> str:
+    """cpu, cuda or cuda:N; cuda only where torch sees a GPU (checked when asked for)."""
+    if text == "cpu":
+        return text
+    if not re.fullmatch(r"cuda(:\d+)?", text):
+        raise argparse.ArgumentTypeError(f"'{text}': use cpu, cuda or cuda:N")
+    import torch
+
+    if not torch.cuda.is_available():
+        raise argparse.ArgumentTypeError(f"{text}: torch sees no CUDA GPU on this machine; use --device cpu")
+    index = int(text.partition(":")[2] or 0)
+    if index >= torch.cuda.device_count():
+        raise argparse.ArgumentTypeError(f"{text}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+    return text
+
+
+def check_writable(path: Path, what: str, *, folder: bool) -> Path:
+    """Raise LfdUserError unless `path` can be written as a file (folder=False) or a folder: not an
+    existing entry of the other kind, under a real folder, and that folder accepts a new file
+    (probed by creating one: os.access says yes to root even on read-only filesystems)."""
+    path = Path(path).expanduser()
+    if path.exists() and folder != path.is_dir():
+        kind = "a folder" if path.is_dir() else "a file"
+        raise LfdUserError(f"{what} {path}: is {kind}; pass {'a folder' if folder else 'a file name'}")
+    here = path if folder and path.is_dir() else path.parent
+    while not here.exists() and here != here.parent:
+        here = here.parent
+    if not here.is_dir():
+        raise LfdUserError(f"{what} {path}: {here} is a file, not a folder; pass a path under a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".lfd-write-probe-", dir=here)
+    except OSError as exc:
+        raise LfdUserError(f"{what} {path}: cannot write in {here} ({exc.strerror}); pass a path you can "
+                           "write to") from None
+    os.close(fd)
+    os.unlink(probe)
+    return path
+
+
+def _out(folder: bool, suffixes: tuple[str, ...]) -> Callable[[str], Path]:
+    def parse(text: str) -> Path:
+        path = Path(text)
+        if suffixes and path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"{text}: must end in {' or '.join(suffixes)}")
+        try:
+            return check_writable(path, "", folder=folder)
+        except LfdUserError as exc:
+            raise argparse.ArgumentTypeError(str(exc).strip()) from None
+
+    parse.__name__ = "output folder" if folder else "output file"
+    return parse
+
+
+def out_file(*suffixes: str) -> Callable[[str], Path]:
+    """An output file path (optionally with one of `suffixes`), writable before work starts."""
+    return _out(False, tuple(s.lower() for s in suffixes))
+
+
+def out_dir(text: str) -> Path:
+    """An output folder (existing or to be made), writable before work starts."""
+    return _out(True, ())(text)
+
+
+def out_stem(text: str) -> Path:
+    """A results stem: STEM.md and STEM.json are written beside each other."""
+    path = Path(text)
+    try:
+        check_writable(path.with_suffix(".md"), "", folder=False)
+    except LfdUserError as exc:
+        raise argparse.ArgumentTypeError(str(exc).strip()) from None
+    return path
+
+
+def in_file(text: str) -> Path:
+    """An input file that exists (a folder or a missing path is named with the fix)."""
+    path = Path(text).expanduser()
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: is a folder; pass a file")
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text}: no such file")
+    return path
+
+
+def in_dir(text: str) -> Path:
+    """An input folder that exists."""
+    path = Path(text).expanduser()
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: {'is a file' if path.exists() else 'no such folder'}; pass a folder")
+    return path
+
+
+def warn(message: str) -> None:
+    """A one-line notice on stderr (what lfd did about something the user should know)."""
+    print(f"lfd: note: {message}", file=sys.stderr)

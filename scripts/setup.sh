@@ -45,4 +45,6 @@ extras=""
 # The hand model is not in mediapipe's wheel: `lfd models fetch hands` downloads it, or builds it
 # from the mediapipe 0.10.21 wheel (PyPI) where the download cannot be reached.
 .venv/bin/lfd models fetch hands
+# Matplotlib builds its font cache on first use and says so; build it here, not inside a results run.
+.venv/bin/python -c "import matplotlib.font_manager" 2>/dev/null || true
 echo "setup: done (.venv ready)"

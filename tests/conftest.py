@@ -5,6 +5,7 @@ checkpoints shaped for each task's observations)."""
 from __future__ import annotations
 
 import os
+import socket
 from pathlib import Path
 
 import pytest
@@ -33,6 +34,22 @@ def venv_tool(name: str) -> str:
 
     path = Path(sys.executable).parent / name
     return str(path) if path.exists() else (shutil.which(name) or name)
+
+@pytest.fixture
+def no_network(monkeypatch):
+    """Every connection attempt and address lookup is recorded and refused; tests assert none was made."""
+    attempts = []
+
+    def refuse(*args, **kwargs):
+        attempts.append(args[1:] if args else kwargs)
+        raise OSError("network disabled in this test")
+
+    for target, name in ((socket.socket, "connect"), (socket.socket, "connect_ex"),
+                         (socket, "create_connection"), (socket, "getaddrinfo")):
+        monkeypatch.setattr(target, name, refuse)
+    return attempts
+
+
 
 CAMERAS = {"pour": ("front", 240, 320), "pick": ("top", 480, 640)}
 

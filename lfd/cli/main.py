@@ -55,6 +55,19 @@ def command_line(args: argparse.Namespace) -> str:
     return "lfd " + " ".join(shlex.quote(a) for a in getattr(args, "argv", []))
 
 
+def _close_bars() -> None:
+    """Close progress bars still drawn, so an error starts on a line of its own, not inside a bar."""
+    tqdm = sys.modules.get("tqdm")
+    for bar in list(getattr(getattr(tqdm, "tqdm", None), "_instances", ()) or ()):
+        bar.close()
+
+
+def _fail(message: str) -> int:
+    _close_bars()
+    print(f"lfd: error: {message}", file=sys.stderr)
+    return 2
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -70,20 +83,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(func(args) or 0)
     except LfdUserError as exc:
-        print(f"lfd: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(str(exc))
     except OSError as exc:
         if exc.filename is None:
             raise
         # the machine said no to a path the user gave (permissions, a full disk, a file where a
         # folder should be): their input, so one line and the fix, not a traceback
-        print(f"lfd: error: {exc.filename}: {exc.strerror}; check the path and that it can be written",
-              file=sys.stderr)
-        return 2
+        return _fail(f"{exc.filename}: {exc.strerror}; check the path and that it can be written")
     except MemoryError:
-        print("lfd: error: out of memory; ask for less (a smaller --n, --workers or --max-frames)", file=sys.stderr)
-        return 2
+        return _fail("out of memory; ask for less (a smaller --n, --workers or --max-frames)")
     except KeyboardInterrupt:
+        _close_bars()
         print("lfd: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:

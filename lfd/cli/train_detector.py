@@ -73,6 +73,11 @@ def build_config(args: argparse.Namespace):
         raise LfdUserError(f"flags: {exc}") from None
     if not cfg.data:
         raise LfdUserError("no data set: pass --data path/to/data.yaml (or `data:` in --config)")
+    if args.device is None and cfg.device != "cpu":   # the recipe's device, checked as the flag's is
+        try:
+            device(cfg.device)
+        except argparse.ArgumentTypeError as exc:
+            raise LfdUserError(f"{args.config}: device: {exc}") from None
     return cfg
 
 

@@ -197,6 +197,11 @@ class _Writer:
         first = sources[0]
         feats = build_features(first.width, first.height, first.has_depth)
         os.environ.setdefault("SVT_LOG", "1")   # SVT-AV1: errors only, not its 20-line banner per episode
+        import av
+
+        # lerobot hands FFmpeg its own terminal logger back after each encode, at FFmpeg's INFO level:
+        # the concatenation of episodes then prints "moving the moov atom ..."; errors only
+        av.logging.set_libav_level(av.logging.ERROR)
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
                                         rgb_encoder=rgb_encoder(plan["video_codec"]), depth_encoder=depth_encoder(),

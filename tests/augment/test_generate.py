@@ -9,7 +9,9 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from lfd.errors import LfdUserError
 from tests.augment.conftest import SMALL
 
 
@@ -25,6 +27,43 @@ def test_same_seed_gives_the_same_bytes_whatever_the_workers(tmp_path, oneshot9,
     a, b = _tree(small_set), _tree(tmp_path / "w2")
     assert a.keys() == b.keys()
     assert [k for k in a if a[k] != b[k]] == []
+
+
+def test_an_interrupted_run_resumes_to_the_same_bytes(tmp_path, oneshot9, small_set, monkeypatch, capsys):
+    import lfd.augment.generate as G
+
+    work, calls = G._work, []
+
+    def interrupted(task):
+        calls.append(task)
+        if len(calls) == 2:            # the first chunk is done and recorded, then Ctrl-C
+            raise KeyboardInterrupt
+        return work(task)
+
+    monkeypatch.setattr(G, "_work", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        G.generate(oneshot9, tmp_path / "r", SMALL, seed=7, workers=1)
+    partial = tmp_path / ".r.partial"
+    assert not (tmp_path / "r").exists() and len(list((partial / G.DONE_DIR).glob("*.json"))) == 1
+    monkeypatch.setattr(G, "_work", work)
+    with pytest.raises(LfdUserError, match="another seed"):
+        G.generate(oneshot9, tmp_path / "r", SMALL, seed=8, workers=1, resume=True)
+    G.generate(oneshot9, tmp_path / "r", SMALL, seed=7, workers=1, resume=True)
+    assert "resuming" in capsys.readouterr().err
+    a, b = _tree(small_set), _tree(tmp_path / "r")
+    assert a.keys() == b.keys() and [k for k in a if a[k] != b[k]] == []
+    assert not partial.exists()
+
+
+def test_a_rerun_without_resume_names_and_removes_what_a_killed_run_left(tmp_path, oneshot9, small_set, capsys):
+    from lfd.augment.generate import generate
+
+    for stale in (tmp_path / ".r.partial", tmp_path / ".r.partial-x1y2"):   # a kill -9 runs no cleanup
+        (stale / "images").mkdir(parents=True)
+    generate(oneshot9, tmp_path / "r", SMALL, seed=7, workers=1)
+    err = capsys.readouterr().err
+    assert err.count("left by an interrupted run") == 2 and "--resume" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
 
 
 def test_another_seed_gives_other_images_and_labels(tmp_path, oneshot9, small_set):

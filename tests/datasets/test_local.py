@@ -3,20 +3,10 @@
 from __future__ import annotations
 
 import shutil
-import socket
 
 import pytest
 
 from lfd.errors import LfdUserError
-
-
-@pytest.fixture
-def no_network(monkeypatch):
-    def refuse(*a, **k):
-        raise AssertionError("a network connection was attempted")
-
-    monkeypatch.setattr(socket.socket, "connect", refuse)
-    monkeypatch.setattr(socket, "create_connection", refuse)
 
 
 @pytest.mark.parametrize("damage", ["meta/episodes", "data", "videos/observation.images.front", "meta/tasks.parquet"])
@@ -39,3 +29,48 @@ def test_damage_is_named_without_a_network_call(pour_dataset, tmp_path, damage, 
         assert main(argv) == 2, argv
         err = capsys.readouterr().err.strip()
         assert "damaged" in err and len(err.splitlines()) == 1, err
+    assert no_network == []
+
+
+def test_a_crashed_viz_save_leaves_no_rrd_and_the_next_run_clears_its_partial(pour_dataset, tmp_path, monkeypatch,
+                                                                               capsys):
+    import lfd.viz.episode as V
+    from lfd.cli.main import main
+
+    rrd = tmp_path / "ep.rrd"
+    calls = []
+
+    def crash(*a, **k):
+        calls.append(1)
+        if len(calls) == 20:
+            raise RuntimeError("killed mid-episode")
+
+    monkeypatch.setattr(V, "_log_hands", crash)
+    with pytest.raises(RuntimeError):
+        V.log_episode(pour_dataset, 0, save=rrd)
+    assert not rrd.exists() and (tmp_path / ".ep.rrd.partial").exists()
+    monkeypatch.undo()
+    assert main(["viz", str(pour_dataset), "--save", str(rrd)]) == 0
+    assert "left by an interrupted run" in capsys.readouterr().err
+    assert rrd.stat().st_size > 0 and not (tmp_path / ".ep.rrd.partial").exists()
+
+
+@pytest.mark.parametrize("tear", ["video", "parquet", "info", "stats"])
+def test_torn_files_are_findings_not_tracebacks(pour_dataset, tmp_path, tear, no_network, capsys):
+    """A truncated video or parquet, an info.json or stats.json that does not parse: validate lists
+    it (exit 1), info refuses with one line (exit 2)."""
+    from lfd.cli.main import main
+
+    root = tmp_path / "ds"
+    shutil.copytree(pour_dataset, root)
+    target = {"video": next((root / "videos").rglob("*.mp4")), "parquet": next((root / "data").rglob("*.parquet")),
+              "info": root / "meta" / "info.json", "stats": root / "meta" / "stats.json"}[tear]
+    with open(target, "r+b") as f:
+        f.truncate(max(1, target.stat().st_size // 3))
+    assert main(["dataset", "validate", str(root)]) == 1
+    out = capsys.readouterr().out
+    assert str(target.relative_to(root)) in out and "Traceback" not in out
+    assert main(["dataset", "info", str(root)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "damaged" in err and len(err.splitlines()) == 1, err
+    assert no_network == []

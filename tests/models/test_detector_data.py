@@ -67,6 +67,14 @@ def test_both_layouts_parse(tmp_path, layout):
     assert check_split(card, "train") > 0
 
 
+def test_a_relative_path_to_an_augment_set_is_not_joined_twice(tmp_path, monkeypatch):
+    """`lfd train detector --data sets/x/data.yaml` from the set's parent folder (its --help example)."""
+    write_yolo_set(tmp_path / "sets" / "x", layout="augment")
+    monkeypatch.chdir(tmp_path)
+    card = load_data_yaml("sets/x/data.yaml")
+    assert card.root == (tmp_path / "sets" / "x").resolve() and len(card.split("train").images) == 8
+
+
 def test_label_path_swaps_the_last_images_folder():
     assert label_path_for(Path("/d/images/x/images/train/a.jpg")) == Path("/d/images/x/labels/train/a.txt")
 

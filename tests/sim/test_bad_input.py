@@ -42,3 +42,24 @@ def test_missing_robot_model_no_traceback(tmp_path):
     assert "MENAGERIE_ROOT" in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
     assert not out.exists() and [p.name for p in tmp_path.iterdir()] == []
+
+
+def test_camera_config_sets_size_and_rate_and_flags_override_it(tmp_path, capsys):
+    """The YAML's width, height and fps are used (the flags' defaults used to override them); a
+    leftover `.NAME.partial*` of a killed run is named and removed."""
+    import json
+
+    cam = tmp_path / "cam.yaml"
+    cam.write_text("width: 96\nheight: 64\nfps: 10\n")
+    (tmp_path / ".demo.partial-k9").mkdir()
+    out = tmp_path / "demo"
+    assert main(["sim", "record-demo", "--out", str(out), "--duration", "0.3", "--camera-config", str(cam),
+                 "--seed", "1"]) == 0
+    assert "removing" in capsys.readouterr().err and not (tmp_path / ".demo.partial-k9").exists()
+    c = json.loads((out / "camera.json").read_text())
+    assert (c["width"], c["height"], c["fps"]) == (96, 64, 10)
+    out2 = tmp_path / "demo2"
+    assert main(["sim", "record-demo", "--out", str(out2), "--duration", "0.3", "--camera-config", str(cam),
+                 "--width", "80", "--seed", "1"]) == 0
+    c2 = json.loads((out2 / "camera.json").read_text())
+    assert (c2["width"], c2["height"], c2["fps"]) == (80, 64, 10)

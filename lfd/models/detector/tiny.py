@@ -280,6 +280,8 @@ def fit(model: TinyYOLO, cfg: DetectorConfig, images: list[Path], input_wh: tupl
     budget also anneals the learning rate to its floor (a budget-stopped run is not cut at a high rate)."""
     from tqdm import tqdm
 
+    device = torch.device(cfg.device)   # --device: the batches go where the weights are; saved from the CPU
+    model.to(device)
     data = YoloImages(images, model.nc, input_wh, augment=True, seed=cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
     loader = torch.utils.data.DataLoader(data, cfg.batch, shuffle=True, collate_fn=collate, generator=gen, drop_last=len(data) > cfg.batch)
@@ -297,6 +299,8 @@ def fit(model: TinyYOLO, cfg: DetectorConfig, images: list[Path], input_wh: tupl
                 break
             for g in opt.param_groups:
                 g["lr"] = lr_at(frac, cfg.lr)
+            if device.type != "cpu":
+                x, targets = x.to(device, non_blocking=True), [t.to(device) for t in targets]
             loss, parts = detection_loss(model(x), targets, model.nc)
             opt.zero_grad(set_to_none=True)
             loss.backward()
@@ -309,6 +313,7 @@ def fit(model: TinyYOLO, cfg: DetectorConfig, images: list[Path], input_wh: tupl
         if clock.fraction() >= 1.0:
             break
     model.load_state_dict(ema.model.state_dict())
+    model.cpu()
     return {"steps": step, "epochs_run": len(history), "train_seconds": clock.wall(),
             "train_cpu_seconds": clock.cpu(), "input_wh": list(input_wh),
             "train_images": len(images), "history": history}

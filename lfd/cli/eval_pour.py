@@ -37,12 +37,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _materials(roots: list[Path]) -> dict[str, Path]:
     from lfd.errors import LfdUserError
+    from lfd.datasets.local import check_local
     from lfd.eval.pour import demo_choice
 
     out = {}
     for root in roots:
-        if not (root / "meta" / "info.json").exists():
-            raise LfdUserError(f"{root}: not a LeRobot dataset root (no meta/info.json); build one with lfd dataset build")
+        check_local(root)   # not a dataset, or damaged: one line before any trial
         mat = demo_choice(root, 0)[2]
         if mat in out:
             raise LfdUserError(f"{root}: a second demo of material {mat} ({out[mat]}); give one dataset per material")

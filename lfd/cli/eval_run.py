@@ -64,10 +64,10 @@ def _check(args) -> None:
     if args.task is None or args.policy is None:
         raise LfdUserError("pass --task and --policy (see `lfd eval run --list`)")
     POLICIES.get(args.policy)
+    from lfd.datasets.local import check_local
+
     for root in args.dataset:
-        if not (root / "meta" / "info.json").is_file():
-            raise LfdUserError(f"--dataset {root}: not a LeRobot dataset root (no meta/info.json); "
-                               "build one with `lfd dataset build`")
+        check_local(root)   # not a dataset, or damaged: one line before any trial
 
 
 def scene(args) -> tuple[dict, dict]:

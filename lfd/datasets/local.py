@@ -135,10 +135,8 @@ def repo_id_of(root: Path) -> str:
     return f"local/{root.name}"
 
 
-def open_dataset(root: str | Path, episodes: list[int] | None = None, repo_id: str | None = None):
-    """A LeRobotDataset of a complete local root (else LfdUserError naming the first missing file)."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
+def check_local(root: str | Path) -> None:
+    """LfdUserError (one line: the first problem and the fix) unless `root` is a whole local dataset."""
     root = Path(root)
     if not (root / "meta" / "info.json").is_file():
         raise LfdUserError(f"{root}: not a LeRobot dataset (no meta/info.json); build one with `lfd dataset build`")
@@ -147,6 +145,14 @@ def open_dataset(root: str | Path, episodes: list[int] | None = None, repo_id: s
         more = f" and {len(found) - 1} more" if len(found) > 1 else ""
         raise LfdUserError(f"{root}: the dataset is damaged: {found[0]}{more}; rebuild it with "
                            f"`lfd dataset build` (lfd dataset validate {root} lists what is wrong)")
+
+
+def open_dataset(root: str | Path, episodes: list[int] | None = None, repo_id: str | None = None):
+    """A LeRobotDataset of a complete local root (else LfdUserError naming the first missing file)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    check_local(root)
     try:
         with hub_offline(), _quiet_datasets():
             return LeRobotDataset(repo_id or repo_id_of(root), root=root, episodes=episodes, video_backend="pyav")

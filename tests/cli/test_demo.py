@@ -11,9 +11,10 @@ from tests.conftest import venv_tool
 
 
 @pytest.mark.slow
-def test_demo_end_to_end(tmp_path, capsys):
+def test_demo_end_to_end(tmp_path, capsys, no_network):
     out = tmp_path / "demo_out"
     assert main(["demo", "--out", str(out), "--duration", "3"]) == 0
+    assert no_network == []                         # every lerobot call stays local
     printed = capsys.readouterr().out
     assert (out / "demo" / "rgb.mp4").is_file() and (out / "dataset" / "meta" / "info.json").is_file()
     assert str(out / "episode_0.rrd") in printed
@@ -53,3 +54,23 @@ def test_demo_without_the_robot_model_fails_before_writing(tmp_path, capsys, mon
     out = tmp_path / "d"
     assert main(["demo", "--out", str(out)]) == 2
     assert "MENAGERIE_ROOT" in capsys.readouterr().err and not out.exists()
+
+
+def test_demo_without_the_hand_model_fails_before_writing(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("LFD_HAND_MODEL", str(tmp_path / "none.task"))
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out)]) == 2
+    assert "lfd models fetch hands" in capsys.readouterr().err and not out.exists()
+
+
+def test_a_failed_demo_leaves_no_empty_folder(tmp_path, capsys, monkeypatch):
+    import lfd.sim.record
+    from lfd.errors import LfdUserError
+
+    def fail(*a, **k):
+        raise LfdUserError("disk full (simulated)")
+
+    monkeypatch.setattr(lfd.sim.record, "record_demo", fail)
+    out = tmp_path / "d"
+    assert main(["demo", "--out", str(out)]) == 2
+    assert "disk full" in capsys.readouterr().err and not out.exists()

@@ -25,7 +25,8 @@ def test_damage_is_named_without_a_network_call(pour_dataset, tmp_path, damage, 
     assert main(["dataset", "validate", str(root)]) == 1                 # findings, exit 1
     assert "missing" in capsys.readouterr().out
     for argv in (["dataset", "info", str(root)], ["viz", str(root), "--episode", "0", "--save", str(tmp_path / "x.rrd")],
-                 ["eval", "run", "--task", "pour", "--policy", "replay", "--dataset", str(root), "--out", str(tmp_path / "r")]):
+                 ["eval", "run", "--task", "pour", "--policy", "replay", "--dataset", str(root), "--out", str(tmp_path / "r")],
+                 ["eval", "pour", "--dataset", str(root), "--suite", "own", "--out-dir", str(tmp_path / "o")]):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err.strip()
         assert "damaged" in err and len(err.splitlines()) == 1, err

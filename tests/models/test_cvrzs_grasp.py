@@ -324,7 +324,7 @@ def test_cli_trains_and_writes_tables(grasp_set, tmp_path, capsys):
     (["--k", "1"], "k=1: CVR-ZS needs at least 2 folds"),
     (["--k", "8", "--max-crops", "5"], "k=8 folds but only 5 training samples"),
     (["--object", "cup"], "--object cup: not in"),
-    (["--angle-encoding", "scaled", "--input-size", "8"], "input_size=8"),
+    (["--angle-encoding", "scaled", "--input-size", "8"], "argument --input-size: 8: must be >= 32"),
 ])
 def test_cli_bad_input(grasp_set, tmp_path, capsys, extra, needle):
     objects = [] if "--object" in extra else ["--object", "pen"]

@@ -2,6 +2,8 @@
 
     lfd dataset build demos/s0 demos/s1 --out datasets/pour --repo-id lfd/pour --workers 2
     lfd dataset build clip.mp4 --out datasets/hand --repo-id lfd/hand --task "open the hand"
+    lfd dataset rollouts --task pour --from-dataset datasets/pour --policy replay --episodes 100 --seed 0 \
+        --env-state --only-successful --out datasets/pour_rollouts
     lfd dataset info datasets/pour
     lfd dataset validate datasets/pour
 """
@@ -13,7 +15,7 @@ import json
 from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
-from lfd.cli.args import MAX_WORKERS, integer, out_dir, real, repo_id
+from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, integer, out_dir, real, repo_id
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -53,6 +55,26 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
 
+    r = s.add_parser("rollouts", help="one human demo -> many robot episodes: a policy over seeded scenes",
+                     description=ROLLOUTS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    r.add_argument("--task", required=True, choices=("pour", "pick"), help="the environment (lfd/Pour-v0, lfd/Pick-v0)")
+    r.add_argument("--policy", required=True, help="the demonstrator: replay or dinobot (pour), cvrzs_pick (pick)")
+    r.add_argument("--from-dataset", type=Path, default=None,
+                   help="pour: the human demo's LeRobot dataset (from `lfd dataset build`); it sets the scene")
+    r.add_argument("--episode", type=integer(0, 10**7), default=0, help="the demo episode in --from-dataset")
+    r.add_argument("--episodes", type=integer(1, MAX_TRIALS, "~10 s a pour here; split by --seed"), default=10,
+                   help="seeded scenes to run (default 10)")
+    r.add_argument("--seed", type=SEED, default=0, help="scene i uses seed + i (default 0)")
+    r.add_argument("--images", action="store_true", help="record the camera every step (image-based policies)")
+    r.add_argument("--env-state", action="store_true",
+                   help="pour: record the containers perceived in the first frame as observation.environment_state")
+    r.add_argument("--only-successful", action="store_true", help="keep the successful episodes only")
+    r.add_argument("--max-steps", type=integer(1, 100_000), default=None, help="control steps before a scene is cut")
+    r.add_argument("--repo-id", type=repo_id, default="lfd/rollouts", help="dataset name (default lfd/rollouts)")
+    r.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(func=run_rollouts)
+
     i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
     i.add_argument("root", type=Path)
     i.add_argument("--json", action="store_true", help="machine-readable output")
@@ -82,6 +104,32 @@ def run_build(args) -> int:
               + (f", hands in {hands:.0%}" if hands is not None else "") + flag)
     if s["flagged"]:
         print(f"flagged (below --min-valid-share): episodes {s['flagged']} (kept; see meta/lfd_quality.json)")
+    return 0
+
+
+ROLLOUTS_HELP = """\
+Run a policy in a task's environment over N seeded scenes (new placements; scene i uses seed + i)
+and write the robot's own episodes as a LeRobot v3 dataset through LeRobotDataset:
+observation.state (9 joints), action (8: joint targets, gripper), with --env-state the two
+containers lfd's perception sees in the first frame (observation.environment_state: source and
+target centre, radius, height), with --images the camera every step.  meta/lfd_rollouts.json
+records the human demo the episodes came from and, per scene, its seed, success and reason.
+Train on it with `lfd train policy` or an unchanged lerobot-train (datasets/README.md).
+
+  lfd dataset rollouts --task pour --from-dataset datasets/pour --policy replay --episodes 100 \\
+      --env-state --only-successful --out datasets/pour_rollouts
+"""
+
+
+def run_rollouts(args) -> int:
+    from lfd.eval.rollouts import RolloutJob, write_rollouts
+
+    job = RolloutJob(args.task, args.policy, args.episodes, args.seed,
+                     None if args.from_dataset is None else str(args.from_dataset), args.episode, args.images,
+                     args.env_state, args.only_successful, args.repo_id, args.max_steps)
+    doc = write_rollouts(job, args.out, progress=not args.no_progress)
+    print(f"dataset {args.out}: {doc['kept']} episodes kept of {len(doc['episodes'])} scenes "
+          f"({doc['success_rate']:.0%} successful)")
     return 0
 
 

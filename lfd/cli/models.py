@@ -37,9 +37,32 @@ def _hands_fetch(**kw) -> Path:
     return fetch_hand_model(**kw)
 
 
+def _panda_path() -> Path:
+    import os
+
+    import mujoco_menagerie as mm
+
+    from lfd.sim.robots import PANDA
+
+    root = os.environ.get("MENAGERIE_ROOT")
+    return Path(root) / PANDA / "panda.xml" if root else mm.Cache().model_path(mm.get(PANDA)) / "panda.xml"
+
+
+def _panda_fetch(dest=None, **_) -> Path:
+    from lfd.sim.robots import fetch_panda
+
+    if dest is not None and dest != _panda_path():
+        raise LfdUserError("--dest: the Panda goes to mujoco-menagerie's cache (or use MENAGERIE_ROOT); drop --dest")
+    path = fetch_panda()
+    print(f"wrote {path}")
+    return path
+
+
 MODEL_FILES: Registry[ModelFile] = Registry("model file")
 MODEL_FILES.register("hands")(ModelFile(
     "MediaPipe hand_landmarker.task (palm detector + 21-keypoint landmarker)", _hands_path, _hands_fetch))
+MODEL_FILES.register("panda")(ModelFile(
+    "Franka Emika Panda MJCF from mujoco-menagerie (or $MENAGERIE_ROOT)", _panda_path, _panda_fetch))
 
 FETCH_DESCRIPTION = """\
 Fetch a model file to where lfd looks for it (`lfd models path NAME`; for hands:

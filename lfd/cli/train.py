@@ -19,9 +19,10 @@ SUBCOMMANDS: dict[str, str] = {
     "cvrzs": "lfd.cli.train_cvrzs",
     "detector": "lfd.cli.train_detector",
     "prompt": "lfd.cli.train_prompt",
+    "policy": "lfd.cli.train_policy",
 }
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    register_group(sub, "train", "train a model (cvrzs grasp regressors, ...)", __doc__, "train_model", "MODEL",
+    register_group(sub, "train", "train a model (cvrzs grasp regressors, detector, prompt, LeRobot policy)", __doc__, "train_model", "MODEL",
                    SUBCOMMANDS.values())

@@ -129,9 +129,11 @@ def _quiet_datasets():
 
 
 def repo_id_of(root: Path) -> str:
-    build = root / "meta" / "lfd_build.json"
+    """The name lfd wrote the dataset under (a build's plan or a rollout job), else local/<folder>."""
     with contextlib.suppress(Exception):
-        return json.loads(build.read_text())["plan"]["repo_id"]
+        return json.loads((root / "meta" / "lfd_build.json").read_text())["plan"]["repo_id"]
+    with contextlib.suppress(Exception):
+        return json.loads((root / "meta" / "lfd_rollouts.json").read_text())["job"]["repo_id"]
     return f"local/{root.name}"
 
 

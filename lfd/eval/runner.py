@@ -88,6 +88,14 @@ class Meter(Protocol):
     def log(self, info: dict) -> tuple[dict[str, float], dict[str, np.ndarray]]: ...   # scalars, points
 
 
+class Collector(Protocol):
+    """Sees a trial's steps as they happen (a rollout dataset's episode buffer)."""
+
+    def begin(self, task: str, obs: dict) -> None: ...
+
+    def step(self, obs: dict, action: np.ndarray) -> None: ...
+
+
 @dataclass(frozen=True)
 class TaskHooks:
     """A task's part of the runner: its meter and how often to log a step to rerun (~10 Hz)."""
@@ -100,16 +108,22 @@ TASKS: Registry[TaskHooks] = Registry("task")
 
 
 def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: Path | None = None,
-              meter_kwargs: dict | None = None) -> Trial:
+              meter_kwargs: dict | None = None, collect: Collector | None = None) -> Trial:
     """One seeded trial on `env` (a gymnasium env of lfd.envs) with `policy`; `meter_kwargs` go to
-    the task's meter (e.g. the pour's demo path, the DTW reference of a policy that reports none)."""
+    the task's meter (e.g. the pour's demo path, the DTW reference of a policy that reports none);
+    `collect` sees the task text and first observation, then each observation with the action
+    taken on it (rollout datasets)."""
     t0 = time.process_time()
     obs, info = env.reset(seed=episode.seed, options=dict(episode.options))
     meter = hooks.meter(info, **(meter_kwargs or {}))
     policy.reset(obs, env.unwrapped.task_description)
+    if collect is not None:
+        collect.begin(env.unwrapped.task_description, obs)
     rec = _recorder(rrd, hooks.name, name, obs, policy)
     k = 0
     while (action := policy.act(obs)) is not None:
+        if collect is not None:
+            collect.step(obs, action)
         obs, _, terminated, truncated, info = env.step(action)
         meter.step(info, obs)
         if rec is not None and k % hooks.log_every == 0:
@@ -139,7 +153,8 @@ def _recorder(rrd, task: str, policy: str, obs: dict, p):
 def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None, *, env_kwargs: dict | None = None,
                rerun_dir: str | Path | None = None, progress: bool = False,
                on_trial: Callable[[list[Trial]], None] | None = None, policy_obj=None,
-               meter_kwargs: dict | None = None) -> list[Trial]:
+               meter_kwargs: dict | None = None, collect: Collector | None = None,
+               camera_every: int | None = None) -> list[Trial]:
     """Every episode with one env and one policy (`policy` a POLICIES name; `policy_obj` an
     already built policy under that name).  `on_trial` gets the rows so far after each trial, so
     a run cut short keeps what it measured."""
@@ -154,10 +169,11 @@ def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None
     try:
         if policy_obj is None:
             policy_obj = make_policy(policy, env.unwrapped.env_info, options)
-        env.unwrapped.camera_every = policy_obj.camera_every   # frames only as often as the policy looks
+        # frames only as often as the policy looks (or as a rollout dataset records them)
+        env.unwrapped.camera_every = policy_obj.camera_every if camera_every is None else camera_every
         for ep in tqdm(episodes, desc=f"eval {task} {policy}", disable=not progress):
             rrd = None if rerun_dir is None else Path(rerun_dir) / f"{task}_{policy}_{ep.stem}.rrd"
-            trials.append(run_trial(env, policy_obj, policy, ep, hooks, rrd, meter_kwargs))
+            trials.append(run_trial(env, policy_obj, policy, ep, hooks, rrd, meter_kwargs, collect))
             if on_trial is not None:
                 on_trial(trials)
     finally:

@@ -22,6 +22,8 @@ from lfd.envs.spec import EnvInfo
 from lfd.errors import LfdUserError
 from lfd.policies.base import PolicyOptions, register_policy
 
+ENV_STATE = "observation.environment_state"
+
 
 @dataclass
 class LeRobotReport:
@@ -31,9 +33,9 @@ class LeRobotReport:
 
 
 class LeRobotPolicy:
-    camera_every = 1
+    camera_every = 1      # 0 for a state-based checkpoint: it reads no image after the first frame
 
-    def __init__(self, env_info: EnvInfo, checkpoint: Path, device: str = "cpu") -> None:
+    def __init__(self, env_info: EnvInfo, checkpoint: Path, device: str = "cpu", demo=None) -> None:
         from lerobot.configs.policies import PreTrainedConfig
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
@@ -51,16 +53,44 @@ class LeRobotPolicy:
         self.env_info = env_info
         self._report = LeRobotReport(str(checkpoint), cfg.type)
         self._task = ""
+        self._check_features(cfg, checkpoint)
+        self.demo, self._env_state = demo, None
+        if ENV_STATE in cfg.input_features and demo is None:
+            raise LfdUserError(f"--checkpoint {checkpoint}: a state-based policy reads the containers in the roles "
+                               "of its human demo; pass that demo's dataset with --dataset")
+        self.images = any(k.startswith("observation.images.") for k in cfg.input_features)
+        self.camera_every = 1 if self.images else 0
+
+    def _check_features(self, cfg, checkpoint: Path) -> None:
+        """A checkpoint of another task (or camera) is refused by name, before any trial."""
+        cams = {f"observation.images.{c}" for c in self.env_info.cameras}
+        wanted = {k for k in cfg.input_features if k.startswith("observation.images.")}
+        if wanted - cams or (ENV_STATE in cfg.input_features and self.env_info.task != "pour"):
+            raise LfdUserError(f"--checkpoint {checkpoint}: trained on {', '.join(sorted(cfg.input_features))}, which "
+                               f"the {self.env_info.task} env does not give (its cameras: "
+                               f"{', '.join(self.env_info.cameras)}); pass a checkpoint trained for this task")
 
     def reset(self, obs: dict, task: str) -> None:
+        from lfd.policies.scene_state import pour_scene_state
+
         self.policy.reset()
         self._task, self._report.steps = task, 0
+        self._env_state = pour_scene_state(obs, self.demo) if self.demo is not None and self._wants_env_state else None
+
+    @property
+    def _wants_env_state(self) -> bool:
+        return ENV_STATE in self.policy.config.input_features
 
     def act(self, obs: dict) -> np.ndarray:
         import torch
         from lerobot.envs.utils import preprocess_observation
 
-        batch = preprocess_observation({S.PIXELS: obs[S.PIXELS], S.AGENT_POS: obs[S.AGENT_POS]})
+        raw = {S.AGENT_POS: obs[S.AGENT_POS]}
+        if self.images:
+            raw[S.PIXELS] = obs[S.PIXELS]
+        if self._env_state is not None:
+            raw["environment_state"] = self._env_state
+        batch = preprocess_observation(raw)
         batch["task"] = [self._task]
         with torch.inference_mode():
             action = self.post(self.policy.select_action(self.pre(batch)))
@@ -77,5 +107,10 @@ class LeRobotPolicy:
 @register_policy("lerobot", ("pour", "pick"), "a LeRobot checkpoint (ACT, diffusion, ...) from lerobot-train; "
                  "--checkpoint DIR (a pretrained_model folder)")
 def make_lerobot(env_info: EnvInfo, opts: PolicyOptions) -> LeRobotPolicy:
+    demo = None
+    if opts.datasets and env_info.task == "pour":
+        from lfd.policies.pour import load_demo
+
+        demo = load_demo(opts.datasets[0], opts.episode)
     return LeRobotPolicy(env_info, opts.need("checkpoint", "--checkpoint", "the lerobot policy runs a trained "
-                                             "checkpoint"), opts.device)
+                                             "checkpoint"), opts.device, demo)

@@ -1,8 +1,9 @@
 """Robot models from mujoco-menagerie, served offline through MENAGERIE_ROOT when needed.
 
 Resolution order for the Franka Emika Panda: `$MENAGERIE_ROOT/franka_emika_panda/panda.xml` when
-the variable is set, otherwise the `mujoco-menagerie` package (which downloads on first use).
-When neither works the error says what to set.
+the variable is set, otherwise the `mujoco-menagerie` package's cache.  Nothing downloads at run
+time: `lfd models fetch panda` fills that cache when a user asks.  When neither has the model the
+error says what to set or run.
 """
 
 from __future__ import annotations
@@ -30,15 +31,25 @@ def panda_xml_path() -> Path:
             f"MENAGERIE_ROOT={root}: no {PANDA}/panda.xml there; point MENAGERIE_ROOT at a "
             "mujoco_menagerie checkout (a folder holding franka_emika_panda/)"
         )
-    try:
-        import mujoco_menagerie
+    import mujoco_menagerie as mm
 
-        return Path(mujoco_menagerie.get(PANDA).path()) / "panda.xml"
-    except Exception as exc:  # noqa: BLE001 - any download/registry failure means the same to a user
-        raise LfdUserError(
-            f"robot model {PANDA} not available ({type(exc).__name__}: {str(exc).splitlines()[0][:120]}); "
-            "set MENAGERIE_ROOT to a mujoco_menagerie checkout, e.g. MENAGERIE_ROOT=../shared/menagerie"
-        ) from None
+    cache = mm.Cache()
+    if not cache.is_cached(mm.get(PANDA)):
+        raise LfdUserError(f"robot model {PANDA} is not on this machine; set MENAGERIE_ROOT to a mujoco_menagerie "
+                           "checkout (e.g. MENAGERIE_ROOT=../shared/menagerie) or run `lfd models fetch panda`")
+    return cache.model_path(mm.get(PANDA)) / "panda.xml"
+
+
+def fetch_panda(**_) -> Path:
+    """Download the Panda into mujoco-menagerie's cache (`lfd models fetch panda`)."""
+    import mujoco_menagerie as mm
+
+    try:
+        return Path(mm.get(PANDA).path()) / "panda.xml"
+    except Exception as exc:  # noqa: BLE001 - any download failure means the same to a user
+        raise LfdUserError(f"robot model {PANDA}: download failed ({type(exc).__name__}: "
+                           f"{str(exc).splitlines()[0][:120] if str(exc) else ''}); set MENAGERIE_ROOT to a "
+                           "mujoco_menagerie checkout instead") from None
 
 
 def attach_panda(spec, pos: tuple[float, float, float]) -> None:

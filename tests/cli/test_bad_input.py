@@ -206,3 +206,15 @@ def test_bad_input(argv, status, fragment, tmp_path, capsys, no_network, monkeyp
     assert any(fragment in line for line in lines), (fragment, out, err)
     assert _tree(tmp_path) == before, "a failed command wrote or left something"
     assert no_network == []
+
+
+def test_cuda_on_a_machine_without_one_is_refused_by_name(capsys):
+    import torch
+
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a CUDA GPU: --device cuda is valid here")
+    for argv in (["train", "detector", "--data", "x", "--device", "cuda"],
+                 ["eval", "run", "--task", "pour", "--policy", "lerobot", "--device", "cuda"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert "torch sees no CUDA GPU on this machine; use --device cpu" in err and len(err.splitlines()) == 1

@@ -89,9 +89,10 @@ def test_source_centre_track_matches_ground_truth(built, small_demos):
         assert valid.mean() > 0.8 and np.median(err) <= 0.005, (e, valid.mean(), np.median(err))
 
 
-def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path):
+def test_workers_do_not_change_the_dataset(built, small_demos, tmp_path, capfd):
     out2 = tmp_path / "w2"
     build_dataset(small_demos, out2, "t/pour", workers=2, opts=NO_HANDS, progress=False)
+    assert "moov" not in capfd.readouterr().err   # FFmpeg's chatter while lerobot joins the episodes' videos
     assert _parquet_hash(out2) == _parquet_hash(built[0])
     assert len(_video_hashes(out2)) == 2 and _video_hashes(out2) == _video_hashes(built[0])   # byte for byte
     h1 = [r["hash"] for r in built[1]["report"]]
@@ -159,9 +160,11 @@ def test_lerobot_train_act_runs_on_a_built_dataset(built, tmp_path):
                 C.OBS_STATE: {"type": "STATE", "shape": [len(C.STATE_NAMES)]}}
     cmd = [venv_tool("lerobot-train"), "--dataset.repo_id=t/pour", f"--dataset.root={out}",
            "--dataset.video_backend=pyav", "--policy.type=act", "--policy.pretrained_backbone_weights=null",
-           "--policy.device=cpu", "--policy.push_to_hub=false", "--steps=10", "--batch_size=2",
-           "--num_workers=0", "--save_checkpoint=false", "--wandb.enable=false",
-           f"--output_dir={tmp_path / 'train'}", "--log_freq=5", f"--policy.input_features={json.dumps(features)}"]
+           "--policy.device=cpu", "--policy.push_to_hub=false", "--steps=4", "--batch_size=2",
+           "--policy.dim_model=32", "--policy.n_heads=2", "--policy.dim_feedforward=64", "--policy.n_encoder_layers=1",
+           "--policy.n_decoder_layers=1", "--policy.n_vae_encoder_layers=1", "--policy.chunk_size=5",
+           "--policy.n_action_steps=5", "--num_workers=0", "--save_checkpoint=false", "--wandb.enable=false",
+           f"--output_dir={tmp_path / 'train'}", "--log_freq=2", f"--policy.input_features={json.dumps(features)}"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "End of training" in proc.stdout + proc.stderr

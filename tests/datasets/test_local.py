@@ -75,3 +75,13 @@ def test_torn_files_are_findings_not_tracebacks(pour_dataset, tmp_path, tear, no
     err = capsys.readouterr().err.strip()
     assert "damaged" in err and len(err.splitlines()) == 1, err
     assert no_network == []
+
+
+def test_a_folder_whose_name_is_no_repo_id_still_validates(pour_dataset, tmp_path, capsys):
+    from lfd.cli.main import main
+
+    root = tmp_path / "not a repo id!"
+    shutil.copytree(pour_dataset, root)
+    (root / "meta" / "lfd_build.json").unlink()       # the repo id then comes from the folder's name
+    assert main(["dataset", "validate", str(root)]) == 0
+    assert "valid" in capsys.readouterr().out

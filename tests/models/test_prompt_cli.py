@@ -57,3 +57,10 @@ def test_unknown_recipe_key_is_rejected(tmp_path, capsys):
     recipe.write_text("objects: [pen, spoon]\nthreshhold: 0.5\n")
     assert main(["train", "prompt", "--config", str(recipe)]) == 2
     assert "did you mean 'threshold'" in capsys.readouterr().err
+
+
+def test_loading_the_encoder_draws_no_bar(capfd):
+    from lfd.models.text_encoders import TEXT_ENCODERS
+
+    TEXT_ENCODERS.get("minilm")()
+    assert "Loading weights" not in capfd.readouterr().err

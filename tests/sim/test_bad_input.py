@@ -63,3 +63,14 @@ def test_camera_config_sets_size_and_rate_and_flags_override_it(tmp_path, capsys
                  "--width", "80", "--seed", "1"]) == 0
     c2 = json.loads((out2 / "camera.json").read_text())
     assert (c2["width"], c2["height"], c2["fps"]) == (80, 64, 10)
+
+
+def test_no_robot_model_means_no_download_at_run_time(tmp_path, monkeypatch, no_network):
+    from lfd.errors import LfdUserError
+    from lfd.sim.robots import panda_xml_path
+
+    monkeypatch.delenv("MENAGERIE_ROOT", raising=False)
+    monkeypatch.setenv("MENAGERIE_CACHE_DIR", str(tmp_path / "empty-cache"))
+    with pytest.raises(LfdUserError, match="lfd models fetch panda"):
+        panda_xml_path()
+    assert no_network == []

@@ -1,0 +1,113 @@
+"""One human demo -> robot episodes as a LeRobot dataset -> lerobot-train -> closed-loop trials, on
+lfd's runner and through lerobot-eval.  Small: a few steps of each, to test the loop, not the skill."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+
+import pytest
+
+from lfd.cli.main import main
+from tests.conftest import venv_tool
+
+TINY_ACT = ("policy.chunk_size: 5\n  policy.n_action_steps: 5\n  policy.dim_model: 32\n  policy.n_heads: 2\n"
+            "  policy.dim_feedforward: 64\n  policy.n_encoder_layers: 1\n  policy.n_decoder_layers: 1\n"
+            "  policy.latent_dim: 8\n  policy.n_vae_encoder_layers: 1\n")
+
+
+@pytest.fixture(scope="module")
+def rollouts(pour_dataset, tmp_path_factory):
+    """Two replayed pours cut at 40 steps (failures, kept), with the camera and the scene state."""
+    out = tmp_path_factory.mktemp("rollouts") / "ro"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--episodes", "2", "--seed", "3", "--max-steps", "40", "--images", "--env-state",
+                 "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+def _recipe(tmp_path, extra: str = "") -> str:
+    path = tmp_path / "recipe.yaml"
+    path.write_text(f"type: act\nsteps: 2\nbatch_size: 2\nlog_freq: 1\nsave_freq: 2\nlerobot:\n  {TINY_ACT}{extra}")
+    return str(path)
+
+
+def test_rollouts_are_a_lerobot_dataset_with_their_origin(rollouts, pour_dataset):
+    from lfd.datasets.local import open_dataset
+
+    ds = open_dataset(rollouts)
+    feats = ds.meta.features
+    assert {"observation.state", "action", "observation.environment_state", "observation.images.front"} <= set(feats)
+    assert ds.meta.total_episodes == 2 and ds.meta.total_frames == 80
+    doc = json.loads((rollouts / "meta" / "lfd_rollouts.json").read_text())
+    assert [e["seed"] for e in doc["episodes"]] == [3, 4] and doc["human_demo"]["dataset"] == str(pour_dataset.resolve())
+    assert all(e["kept"] and not e["success"] for e in doc["episodes"])     # cut at 40 steps: failures, kept
+    scene = ds.hf_dataset.with_format("numpy")["observation.environment_state"][:]
+    assert scene[0][3] > 0.02 and scene[0][8] > 0.02          # both containers seen (radii in metres)
+    assert main(["dataset", "validate", str(rollouts)]) == 0
+
+
+def test_only_successful_refuses_a_set_with_none(pour_dataset, tmp_path, capsys):
+    out = tmp_path / "none"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--episodes", "1", "--max-steps", "5", "--only-successful", "--out", str(out), "--no-progress"]) == 2
+    assert "no episode kept" in capsys.readouterr().err and not out.exists() and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--task", "pour", "--policy", "cvrzs_pick"], "does not do task 'pour'"),
+    (["--task", "pick", "--policy", "cvrzs_pick", "--env-state"], "only the pour has a perceived scene state"),
+    (["--task", "pour", "--policy", "replay"], "--from-dataset"),
+    (["--task", "stir", "--policy", "replay"], "invalid choice: 'stir'"),
+])
+def test_bad_rollout_jobs_are_one_line(argv, fragment, tmp_path, capsys):
+    assert main(["dataset", "rollouts", *argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert fragment in err and len(err.splitlines()) == 1, err
+
+
+def test_train_policy_refuses_a_dataset_without_what_it_needs(pour_dataset, tmp_path, capsys):
+    """A human-demo dataset has images but its action is the container's motion, not the robot's:
+    diffusion there is fine by features; a dataset without action or view is refused."""
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    assert main(["train", "policy", "--dataset", str(bare), "--out", str(tmp_path / "t")]) == 2
+    assert "not a LeRobot dataset" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_state_based_act_trains_and_runs_closed_loop(rollouts, pour_dataset, tmp_path, capsys):
+    """Trained on joints + the perceived containers (images dropped), run on lfd's runner."""
+    recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
+                     '"observation.environment_state": {"type": "ENV", "shape": [10]}}\n')
+    out = tmp_path / "state_act"
+    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "lfd_train.json").read_text())
+    assert summary["steps_done"] == 2 and len(summary["losses"]) == 2 and (out / "loss.png").is_file()
+    ckpt = out / "checkpoints" / "last" / "pretrained_model"
+    assert main(["eval", "run", "--task", "pour", "--policy", "lerobot", "--checkpoint", str(ckpt), "--dataset",
+                 str(pour_dataset), "--episodes", "1", "--seed", "1000", "--max-steps", "5", "--out",
+                 str(tmp_path / "run"), "--no-progress"]) == 0
+    row = json.loads((tmp_path / "run.json").read_text())["rows"][0]
+    assert row["steps"] == 5 and row["policy_type"] == "act"
+    capsys.readouterr()
+    assert main(["eval", "run", "--task", "pick", "--policy", "lerobot", "--checkpoint", str(ckpt),
+                 "--episodes", "1", "--out", str(tmp_path / "pick")]) == 2          # a checkpoint of another task
+    assert "pass a checkpoint trained for this task" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_an_image_act_trained_on_rollouts_runs_in_lerobot_eval(rollouts, tmp_path):
+    """lerobot's own evaluation path: lerobot-eval finds lfd's env through its plugin discovery."""
+    recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
+                     '"observation.images.front": {"type": "VISUAL", "shape": [3, 240, 320]}}\n')
+    out = tmp_path / "image_act"
+    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet"]) == 0
+    ev = tmp_path / "eval"
+    cmd = [venv_tool("lerobot-eval"), "--env.discover_packages_path=lfd.envs", "--env.type=lfd", "--env.task=pour",
+           "--env.episode_length=5", f"--policy.path={out / 'checkpoints' / 'last' / 'pretrained_model'}",
+           "--policy.device=cpu", "--eval.n_episodes=1", "--eval.batch_size=1", "--seed=1000", f"--output_dir={ev}"]
+    res = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "HF_HUB_OFFLINE": "1"}, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert json.loads((ev / "eval_info.json").read_text())["overall"]["n_episodes"] == 1

@@ -2,11 +2,11 @@
 # containers lfd's perception sees in the first frame), no images.  Sized for this 2-core CPU machine.
 #   lfd train policy --dataset outputs/rollouts/pour_state --config train/policy_pour_state_act.yaml --out outputs/train/pour_state_act
 type: act
-steps: 6000
-batch_size: 64
+steps: 3000
+batch_size: 32
 seed: 1000
 log_freq: 100
-save_freq: 2000
+save_freq: 1000
 num_workers: 0
 budget_cpu_min: 60
 lerobot:

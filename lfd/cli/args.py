@@ -17,7 +17,6 @@ import argparse
 import math
 import os
 import re
-import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -174,16 +173,3 @@ def in_file(text: str) -> Path:
     if not path.is_file():
         raise argparse.ArgumentTypeError(f"{text}: no such file")
     return path
-
-
-def in_dir(text: str) -> Path:
-    """An input folder that exists."""
-    path = Path(text).expanduser()
-    if not path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text}: {'is a file' if path.exists() else 'no such folder'}; pass a folder")
-    return path
-
-
-def warn(message: str) -> None:
-    """A one-line notice on stderr (what lfd did about something the user should know)."""
-    print(f"lfd: note: {message}", file=sys.stderr)

@@ -12,6 +12,8 @@ length ends its trials.
 
 from __future__ import annotations
 
+import contextlib
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,7 +47,8 @@ class LeRobotPolicy:
                                "model.safetensors, e.g. outputs/train/X/checkpoints/last/pretrained_model)")
         cfg = PreTrainedConfig.from_pretrained(checkpoint, local_files_only=True)
         cfg.device = device
-        self.policy = get_policy_class(cfg.type).from_pretrained(checkpoint, config=cfg, local_files_only=True)
+        with contextlib.redirect_stdout(io.StringIO()):   # lerobot prints "Loading weights from local directory"
+            self.policy = get_policy_class(cfg.type).from_pretrained(checkpoint, config=cfg, local_files_only=True)
         self.policy.eval()
         overrides = {"device_processor": {"device": device}}
         self.pre, self.post = make_pre_post_processors(cfg, pretrained_path=str(checkpoint),

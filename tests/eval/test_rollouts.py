@@ -68,12 +68,17 @@ def test_bad_rollout_jobs_are_one_line(argv, fragment, tmp_path, capsys):
 
 
 def test_train_policy_refuses_a_dataset_without_what_it_needs(pour_dataset, tmp_path, capsys):
-    """A human-demo dataset has images but its action is the container's motion, not the robot's:
-    diffusion there is fine by features; a dataset without action or view is refused."""
-    bare = tmp_path / "bare"
-    bare.mkdir()
-    assert main(["train", "policy", "--dataset", str(bare), "--out", str(tmp_path / "t")]) == 2
-    assert "not a LeRobot dataset" in capsys.readouterr().err
+    """Joints and actions only (no image, no scene state): nothing tells the policy where the cups are."""
+    blind = tmp_path / "blind"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--episodes", "1", "--max-steps", "5", "--out", str(blind), "--no-progress"]) == 0
+    capsys.readouterr()
+    for argv, fragment in ((["--dataset", str(blind)], "make one with `lfd dataset rollouts --env-state`"),
+                           (["--dataset", str(tmp_path / "none")], "not a LeRobot dataset")):
+        assert main(["train", "policy", *argv, "--out", str(tmp_path / "t")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert fragment in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "t").exists()
 
 
 @pytest.mark.slow

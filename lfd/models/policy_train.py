@@ -151,7 +151,9 @@ def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume
         raise LfdUserError(f"lerobot-train failed (exit {proc.returncode}): {tail[0][:200]}; see {out / 'lerobot_train.log'}")
     points = before.get("losses", []) + losses(log, recipe.log_freq, before.get("steps_done", 0))
     plot_losses(points, out / "loss.png", f"{recipe.type} on {root.name}")
-    summary = {"command": shlex.join(cmd), "dataset": str(root), "recipe": dataclasses.asdict(recipe),
+    summary = {"command": before.get("command", shlex.join(cmd)),   # the first run's; resumes listed below
+               "resumed": before.get("resumed", []) + ([shlex.join(cmd)] if resume else []),
+               "dataset": str(root), "recipe": dataclasses.asdict(recipe),
                "steps_done": recipe.steps, "wall_s": round(before.get("wall_s", 0) + time.monotonic() - t0, 1),
                "cpu_s": round(before.get("cpu_s", 0) + _children_cpu() - c0, 1), "losses": points,
                "checkpoint": str(out / "checkpoints" / "last" / "pretrained_model")}

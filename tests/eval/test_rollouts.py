@@ -90,6 +90,11 @@ def test_a_state_based_act_trains_and_runs_closed_loop(rollouts, pour_dataset, t
     assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet"]) == 0
     summary = json.loads((out / "lfd_train.json").read_text())
     assert summary["steps_done"] == 2 and len(summary["losses"]) == 2 and (out / "loss.png").is_file()
+    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--resume",
+                 "--steps", "3", "--quiet"]) == 0                     # continues from its last checkpoint
+    resumed = json.loads((out / "lfd_train.json").read_text())
+    assert resumed["steps_done"] == 3 and [p[0] for p in resumed["losses"]] == [1, 2, 3]
+    assert resumed["command"] == summary["command"] and len(resumed["resumed"]) == 1
     ckpt = out / "checkpoints" / "last" / "pretrained_model"
     assert main(["eval", "run", "--task", "pour", "--policy", "lerobot", "--checkpoint", str(ckpt), "--dataset",
                  str(pour_dataset), "--episodes", "1", "--seed", "1000", "--max-steps", "5", "--out",

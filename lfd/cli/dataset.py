@@ -55,6 +55,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
 
+    _register_rollouts(s)
+
+    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
+    i.add_argument("root", type=Path)
+    i.add_argument("--json", action="store_true", help="machine-readable output")
+    i.set_defaults(func=run_info)
+
+    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
+    v.add_argument("root", type=Path)
+    v.set_defaults(func=run_validate)
+
+
+def _register_rollouts(s: argparse._SubParsersAction) -> None:
     r = s.add_parser("rollouts", help="one human demo -> many robot episodes: a policy over seeded scenes",
                      description=ROLLOUTS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     r.add_argument("--task", required=True, choices=("pour", "pick"), help="the environment (lfd/Pour-v0, lfd/Pick-v0)")
@@ -74,15 +87,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=run_rollouts)
-
-    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
-    i.add_argument("root", type=Path)
-    i.add_argument("--json", action="store_true", help="machine-readable output")
-    i.set_defaults(func=run_info)
-
-    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
-    v.add_argument("root", type=Path)
-    v.set_defaults(func=run_validate)
 
 
 def run_build(args) -> int:

@@ -9,6 +9,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from lfd.errors import LfdUserError
+
 
 def atomic_write(path: str | Path, data: bytes | str) -> None:
     """Write `data` beside `path`, then rename it over `path`: a reader (or a process killed midway)
@@ -43,6 +45,12 @@ def partial_path(out: str | Path, *, keep: bool = False, resume_flag: str = "") 
         else:
             path.unlink()
     return tmp
+
+
+def check_out_dir(out: Path) -> None:
+    """LfdUserError unless `out` is new or an empty folder (what `publish` may replace)."""
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new --out or delete it")
 
 
 def publish(tmp: Path, out: str | Path) -> Path:

@@ -18,8 +18,8 @@ import dataclasses
 import hashlib
 import json
 import math
-import sys
 import shutil
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -29,7 +29,7 @@ from lfd.augment import writers as W
 from lfd.augment.config import AugmentConfig
 from lfd.augment.registration import PreparedObjects, Registration, load_registration, prepare_objects
 from lfd.errors import LfdUserError
-from lfd.fileio import atomic_write, partial_path, publish
+from lfd.fileio import atomic_write, check_out_dir, partial_path, publish
 from lfd.geometry.crop import crop_window, square_crop, to_crop
 
 SPLIT_CODE = {"train": 0, "test": 1}
@@ -185,8 +185,8 @@ def _make_dirs(root: Path, prep: PreparedObjects, cfg: AugmentConfig) -> None:
     (root / "grasps").mkdir()
 
 
-def _copy_registration(reg: Registration, prep: PreparedObjects, dest: Path) -> list[dict]:
-    """Copy the registration (YAML rewritten to local names) and write each cut-out; return object records."""
+def _copy_registration(reg: Registration, prep: PreparedObjects, dest: Path) -> None:
+    """Copy the registration (YAML rewritten to local names) and write each cut-out."""
     import cv2
     import yaml
 
@@ -205,7 +205,6 @@ def _copy_registration(reg: Registration, prep: PreparedObjects, dest: Path) -> 
 
     doc = {"background": local(reg.background), "workspace": list(prep.region),
            "grasp_tolerance_px": reg.grasp_tolerance_px, "objects": []}
-    records = []
     for entry, obj in zip(reg.objects, prep.objects):
         e = {k: v for k, v in dataclasses.asdict(entry).items() if v is not None}
         for key in ("image", "hand_photo", "background", "truth_mask"):
@@ -213,10 +212,8 @@ def _copy_registration(reg: Registration, prep: PreparedObjects, dest: Path) -> 
                 e[key] = local(e[key])
         doc["objects"].append(e)
         cv2.imwrite(str(dest / "cutouts" / f"{obj.name}.png"), cv2.cvtColor(obj.rgba, cv2.COLOR_RGBA2BGRA))
-        records.append(_object_record(reg, entry, obj))
     (dest / "objects.yaml").write_text(yaml.safe_dump({k: v for k, v in doc.items() if v is not None},
                                                       sort_keys=False))
-    return records
 
 
 def _object_record(reg: Registration, entry, obj) -> dict:
@@ -247,11 +244,6 @@ def _write_tables(root: Path, prep: PreparedObjects, results: dict[str, list[dic
                          "per_object": {n: inst.get(n, 0) for n in prep.names},
                          "skipped_no_room": {n: skipped.get(n, 0) for n in prep.names}}
     return counts
-
-
-def check_out_dir(out: Path) -> None:
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new --out or delete it")
 
 
 JOB_FILE, DONE_DIR = ".lfd-job.json", ".lfd-chunks"   # inside the partial folder only
@@ -287,7 +279,7 @@ def generate_prepared(prep: PreparedObjects, out: str | Path, cfg: AugmentConfig
         if not (tmp / "images").exists():
             _make_dirs(tmp, prep, cfg)
         shutil.rmtree(tmp / "objects", ignore_errors=True)
-        records = _copy_registration(prep.registration, prep, tmp / "objects")
+        _copy_registration(prep.registration, prep, tmp / "objects")
         results = _run_all((prep.for_workers(), cfg, seed, tmp), cfg, workers, progress, tmp / DONE_DIR)
         manifest = {"format": FORMAT, "version": VERSION, "seed": seed, "config": dataclasses.asdict(cfg),
                     "image_size": [int(prep.background.shape[1]), int(prep.background.shape[0])],

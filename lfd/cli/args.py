@@ -108,27 +108,37 @@ def device(text: str) -> str:
     return text
 
 
-def check_writable(path: Path, what: str, *, folder: bool) -> Path:
+def check_writable(path: Path, what: str = "", *, folder: bool) -> Path:
     """Raise LfdUserError unless `path` can be written as a file (folder=False) or a folder: not an
     existing entry of the other kind, under a real folder, and that folder accepts a new file
-    (probed by creating one: os.access says yes to root even on read-only filesystems)."""
+    (probed by creating one: os.access says yes to root even on read-only filesystems).  `what`
+    (e.g. "--out (default)") starts the message; argparse's types leave it out, argparse names the flag."""
     path = Path(path).expanduser()
+    head = f"{what} {path}" if what else str(path)
     if path.exists() and folder != path.is_dir():
         kind = "a folder" if path.is_dir() else "a file"
-        raise LfdUserError(f"{what} {path}: is {kind}; pass {'a folder' if folder else 'a file name'}")
+        raise LfdUserError(f"{head}: is {kind}; pass {'a folder' if folder else 'a file name'}")
     here = path if folder and path.is_dir() else path.parent
     while not here.exists() and here != here.parent:
         here = here.parent
     if not here.is_dir():
-        raise LfdUserError(f"{what} {path}: {here} is a file, not a folder; pass a path under a folder")
+        raise LfdUserError(f"{head}: {here} is a file, not a folder; pass a path under a folder")
     try:
         fd, probe = tempfile.mkstemp(prefix=".lfd-write-probe-", dir=here)
     except OSError as exc:
-        raise LfdUserError(f"{what} {path}: cannot write in {here} ({exc.strerror}); pass a path you can "
+        raise LfdUserError(f"{head}: cannot write in {here} ({exc.strerror}); pass a path you can "
                            "write to") from None
     os.close(fd)
     os.unlink(probe)
     return path
+
+
+def _writable(path: Path, folder: bool) -> Path:
+    """`check_writable` as an argparse type: its error becomes argparse's (one line, the flag named)."""
+    try:
+        return check_writable(path, folder=folder)
+    except LfdUserError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _out(folder: bool, suffixes: tuple[str, ...]) -> Callable[[str], Path]:
@@ -136,10 +146,7 @@ def _out(folder: bool, suffixes: tuple[str, ...]) -> Callable[[str], Path]:
         path = Path(text)
         if suffixes and path.suffix.lower() not in suffixes:
             raise argparse.ArgumentTypeError(f"{text}: must end in {' or '.join(suffixes)}")
-        try:
-            return check_writable(path, "", folder=folder)
-        except LfdUserError as exc:
-            raise argparse.ArgumentTypeError(str(exc).strip()) from None
+        return _writable(path, folder)
 
     parse.__name__ = "output folder" if folder else "output file"
     return parse
@@ -158,10 +165,7 @@ def out_dir(text: str) -> Path:
 def out_stem(text: str) -> Path:
     """A results stem: STEM.md and STEM.json are written beside each other."""
     path = Path(text)
-    try:
-        check_writable(path.with_suffix(".md"), "", folder=False)
-    except LfdUserError as exc:
-        raise argparse.ArgumentTypeError(str(exc).strip()) from None
+    _writable(path.with_suffix(".md"), folder=False)
     return path
 
 

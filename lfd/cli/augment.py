@@ -151,7 +151,7 @@ def render_defaults(group: str, out: Path, yaw_deg: float) -> Path:
 
 
 def run_render_defaults(args) -> int:
-    from lfd.augment.generate import check_out_dir
+    from lfd.fileio import check_out_dir
 
     check_out_dir(args.out)
     path = render_defaults(args.group, args.out, args.yaw)
@@ -211,8 +211,9 @@ def run_recipe(args) -> int:
     import time
 
     from lfd.augment.config import Recipe
-    from lfd.augment.generate import check_out_dir, generate
+    from lfd.augment.generate import generate
     from lfd.config import load_yaml
+    from lfd.fileio import check_out_dir
 
     check_out_dir(args.out)
     recipe = load_yaml(Recipe, args.recipe)

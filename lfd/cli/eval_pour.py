@@ -55,9 +55,7 @@ def run(args) -> int:
 
     datasets = _materials(args.dataset)
     if args.suite == "own":
-        from lfd.eval.pour import evaluate_pour
-
-        from lfd.eval.pour import own_page
+        from lfd.eval.pour import evaluate_pour, own_page
         from lfd.eval.report import write_report
 
         res = evaluate_pour(args.dataset[0], trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,

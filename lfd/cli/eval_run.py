@@ -84,12 +84,10 @@ def scene(args) -> tuple[dict, dict]:
         return {**out, "target": args.target}, {}
     if not args.dataset:
         return out, {}
-    from lfd.eval.pour import demo_choice, env_kwargs_for
-    from lfd.policies.pour import load_demo
+    from lfd.eval.pour import demo_scene
 
-    demo = load_demo(args.dataset[0], args.episode)
-    return ({**env_kwargs_for(demo, *demo_choice(args.dataset[0], args.episode)), **out},
-            {"demo_path": demo.path_from_target()})
+    env_kwargs, meter_kwargs, _ = demo_scene(args.dataset[0], args.episode)
+    return {**env_kwargs, **out}, meter_kwargs
 
 
 def run(args: argparse.Namespace) -> int:

@@ -38,14 +38,9 @@ def _hands_fetch(**kw) -> Path:
 
 
 def _panda_path() -> Path:
-    import os
+    from lfd.sim.robots import panda_lookup_path
 
-    import mujoco_menagerie as mm
-
-    from lfd.sim.robots import PANDA
-
-    root = os.environ.get("MENAGERIE_ROOT")
-    return Path(root) / PANDA / "panda.xml" if root else mm.Cache().model_path(mm.get(PANDA)) / "panda.xml"
+    return panda_lookup_path()
 
 
 def _panda_fetch(dest=None, **_) -> Path:

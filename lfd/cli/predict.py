@@ -41,10 +41,11 @@ def run(args: argparse.Namespace) -> int:
     from lfd.models.detector.data import read_image
     from lfd.models.detector.plots import draw_detections
 
-    if args.out is None:
+    out = args.out
+    if out is None:
         from lfd.cli.args import check_writable
 
-        check_writable(args.image.with_name(args.image.stem + "_pred.png"), "--out (default)", folder=False)
+        out = check_writable(args.image.with_name(args.image.stem + "_pred.png"), "--out (default)", folder=False)
     if args.prompt is not None and args.prompt_model is None:
         raise LfdUserError("a prompt needs --prompt-model DIR (from `lfd train prompt`)")
     target = _classify(args) if args.prompt is not None else None
@@ -53,7 +54,6 @@ def run(args: argparse.Namespace) -> int:
     img = read_image(args.image)
     boxes, scores, cls = det.predict([img], conf=0.001)[0]
     result, keep = _select(target, det.names, boxes, scores, cls, conf)
-    out = args.out or args.image.with_name(args.image.stem + "_pred.png")
     ok, buf = cv2.imencode(out.suffix, draw_detections(img, (boxes[keep], scores[keep], cls[keep]), det.names))
     from lfd.fileio import atomic_write
 

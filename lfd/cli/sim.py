@@ -71,7 +71,8 @@ def _camera(args):
 
 def run_record(args) -> int:
     from lfd.sim.containers import CONTAINERS, MATERIALS
-    from lfd.sim.record import check_out_dir, record_demo
+    from lfd.fileio import check_out_dir
+    from lfd.sim.record import record_demo
     from lfd.sim.scenes import SCENES
 
     SCENES.get(args.scene)

@@ -71,10 +71,11 @@ def damage(root: str | Path) -> list[str]:
     [] when every file lerobot will read is there and opens (videos are decoded by validate)."""
     root = Path(root)
     out = [f"{f}: missing" for f in REQUIRED if not (root / f).is_file()]
+    parsed = {}
     for rel in JSON_FILES:
         if (root / rel).is_file():
             try:
-                json.loads((root / rel).read_text())
+                parsed[rel] = json.loads((root / rel).read_text())
             except (ValueError, UnicodeDecodeError) as exc:
                 out.append(f"{rel}: not valid JSON ({_first_line(exc)})")
     if (root / "meta/tasks.parquet").is_file() and (why := _parquet_problem(root / "meta/tasks.parquet")):
@@ -86,7 +87,7 @@ def damage(root: str | Path) -> list[str]:
     if out:
         return out
     try:
-        need = _needed(root, json.loads((root / "meta/info.json").read_text()), episodes)
+        need = _needed(root, parsed["meta/info.json"], episodes)
     except (KeyError, ValueError, TypeError) as exc:
         return [f"meta/info.json or meta/episodes: inconsistent ({_first_line(exc)})"]
     for rel in sorted(need):

@@ -131,6 +131,15 @@ def env_kwargs_for(demo, source: str, target: str, material: str) -> dict:
             "width": demo.camera.width, "height": demo.camera.height, "control_hz": demo.fps}
 
 
+def demo_scene(root, episode: int = 0) -> tuple[dict, dict, object]:
+    """A run from one demo episode: the env's kwargs (`env_kwargs_for`), the meter's kwargs (the
+    demo's source path, the DTW reference of every policy) and the demo itself."""
+    from lfd.policies.pour import load_demo
+
+    demo = load_demo(root, episode)
+    return env_kwargs_for(demo, *demo_choice(root, episode)), {"demo_path": demo.path_from_target()}, demo
+
+
 def summary(rows: list[dict]) -> dict:
     mean = lambda key: float(np.mean([r[key] for r in rows])) if rows else 0.0  # noqa: E731
     return {"trials": len(rows), "success_rate": mean("success"), "clean_rate": mean("clean"),

@@ -93,12 +93,10 @@ def _scene(job: RolloutJob) -> tuple[dict, dict, object]:
         return extra, {}, None
     if job.from_dataset is None:
         raise LfdUserError("--from-dataset: the pour's rollouts replay a human demo; pass its LeRobot dataset")
-    from lfd.eval.pour import demo_choice, env_kwargs_for
-    from lfd.policies.pour import load_demo
+    from lfd.eval.pour import demo_scene
 
-    demo = load_demo(job.from_dataset, job.episode)
-    return ({**env_kwargs_for(demo, *demo_choice(job.from_dataset, job.episode)), **extra},
-            {"demo_path": demo.path_from_target()}, demo)
+    env_kwargs, meter_kwargs, demo = demo_scene(job.from_dataset, job.episode)
+    return {**env_kwargs, **extra}, meter_kwargs, demo
 
 
 def check_job(job: RolloutJob) -> None:
@@ -125,14 +123,13 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
     from lfd.datasets.calibration import write_dataset_calibration
     from lfd.datasets.local import repo_id_of
     from lfd.eval.runner import Episode, run_trials
-    from lfd.fileio import partial_path, publish
+    from lfd.fileio import check_out_dir, partial_path, publish
     from lfd.policies import PolicyOptions
     import lfd.envs
 
     out = Path(out)
     check_job(job)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise LfdUserError(f"--out {out}: exists and is not empty; choose a new folder")
+    check_out_dir(out)
     env_kwargs, meter_kwargs, demo = _scene(job)
     probe = lfd.envs.make(job.task, **env_kwargs)
     cameras, fps = probe.unwrapped.cameras, probe.unwrapped.metadata["render_fps"]

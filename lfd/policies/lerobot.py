@@ -58,7 +58,8 @@ class LeRobotPolicy:
         self._task = ""
         self._check_features(cfg, checkpoint)
         self.demo, self._env_state = demo, None
-        if ENV_STATE in cfg.input_features and demo is None:
+        self.reads_scene = ENV_STATE in cfg.input_features   # the containers of the first frame
+        if self.reads_scene and demo is None:
             raise LfdUserError(f"--checkpoint {checkpoint}: a state-based policy reads the containers in the roles "
                                "of its human demo; pass that demo's dataset with --dataset")
         self.images = any(k.startswith("observation.images.") for k in cfg.input_features)
@@ -78,11 +79,7 @@ class LeRobotPolicy:
 
         self.policy.reset()
         self._task, self._report.steps = task, 0
-        self._env_state = pour_scene_state(obs, self.demo) if self.demo is not None and self._wants_env_state else None
-
-    @property
-    def _wants_env_state(self) -> bool:
-        return ENV_STATE in self.policy.config.input_features
+        self._env_state = pour_scene_state(obs, self.demo) if self.reads_scene else None
 
     def act(self, obs: dict) -> np.ndarray:
         import torch

@@ -18,17 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from lfd import constants as C
-from lfd.errors import LfdUserError
-from lfd.fileio import partial_path, publish
+from lfd.fileio import check_out_dir, partial_path, publish
 from lfd.sim.demonstrator import PourScript, randomize_demo
 from lfd.sim.scenes import CAMERA_NAME, TABLE_HEIGHT, SceneConfig, build_scene
 
 SETTLE_S = 1.0   # material settles in the source before frame 0
-
-
-def check_out_dir(out: Path) -> None:
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new --out or delete it")
 
 
 class _VideoWriter:

@@ -20,11 +20,21 @@ PANDA_PREFIX = "panda/"
 PANDA_HOME = (0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853)
 
 
-def panda_xml_path() -> Path:
-    """Path of the menagerie panda.xml, or an LfdUserError naming MENAGERIE_ROOT."""
+def panda_lookup_path() -> Path:
+    """Where panda.xml is looked up (it may not be there): under $MENAGERIE_ROOT, else in
+    mujoco-menagerie's cache."""
     root = os.environ.get("MENAGERIE_ROOT")
     if root:
-        path = Path(root) / PANDA / "panda.xml"
+        return Path(root) / PANDA / "panda.xml"
+    import mujoco_menagerie as mm
+
+    return mm.Cache().model_path(mm.get(PANDA)) / "panda.xml"
+
+
+def panda_xml_path() -> Path:
+    """Path of the menagerie panda.xml, or an LfdUserError naming MENAGERIE_ROOT."""
+    path, root = panda_lookup_path(), os.environ.get("MENAGERIE_ROOT")
+    if root:
         if path.is_file():
             return path
         raise LfdUserError(
@@ -33,14 +43,13 @@ def panda_xml_path() -> Path:
         )
     import mujoco_menagerie as mm
 
-    cache = mm.Cache()
-    if not cache.is_cached(mm.get(PANDA)):
-        raise LfdUserError(f"robot model {PANDA} is not on this machine; set MENAGERIE_ROOT to a mujoco_menagerie "
-                           "checkout (e.g. MENAGERIE_ROOT=../shared/menagerie) or run `lfd models fetch panda`")
-    return cache.model_path(mm.get(PANDA)) / "panda.xml"
+    if mm.Cache().is_cached(mm.get(PANDA)):   # published whole (its sentinel), not half-downloaded
+        return path
+    raise LfdUserError(f"robot model {PANDA} is not on this machine; set MENAGERIE_ROOT to a mujoco_menagerie "
+                       "checkout (e.g. MENAGERIE_ROOT=../shared/menagerie) or run `lfd models fetch panda`")
 
 
-def fetch_panda(**_) -> Path:
+def fetch_panda() -> Path:
     """Download the Panda into mujoco-menagerie's cache (`lfd models fetch panda`)."""
     import mujoco_menagerie as mm
 

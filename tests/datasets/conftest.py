@@ -28,6 +28,24 @@ def short_video(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def real_clip(tmp_path_factory):
+    """The real hand video's first 150 packets, stream-copied: its own 1280x720 H.264, not re-encoded."""
+    import av
+
+    src = real_data("hand_video") / "human_hand_video.mp4"
+    out = tmp_path_factory.mktemp("clip") / "hand_clip.mp4"
+    with av.open(str(src)) as inp, av.open(str(out), "w") as dst:
+        stream = dst.add_stream_from_template(inp.streams.video[0])
+        for i, packet in enumerate(inp.demux(inp.streams.video[0])):
+            if i == 150:
+                break
+            if packet.dts is not None:
+                packet.stream = stream
+                dst.mux(packet)
+    return out
+
+
+@pytest.fixture(scope="session")
 def sim_demo(tmp_path_factory):
     from lfd.sim.record import record_demo
 

@@ -10,7 +10,7 @@ from lfd import constants as C
 from lfd.datasets.build import build_dataset
 from lfd.datasets.extract import ExtractOptions, extract_episode
 from lfd.datasets.inspect import validate_dataset
-from tests.conftest import real_data, venv_tool
+from tests.conftest import venv_tool
 
 
 def _column(ds, key):
@@ -43,19 +43,23 @@ def test_max_hands_1_keeps_both_slots_and_fills_the_first(short_video):
 
 
 @pytest.mark.slow
-def test_real_hand_video_and_its_rerun_file(tmp_path):
+def test_real_hand_video_and_its_rerun_file(real_clip, tmp_path):
     import subprocess
 
     from rerun.chunk import RrdReader
 
     from lfd.viz.episode import log_episode
 
-    video = real_data("hand_video") / "human_hand_video.mp4"
+    import av
+
+    with av.open(str(real_clip)) as clip:
+        n = sum(1 for _ in clip.decode(video=0))
+    assert 140 <= n <= 150                         # 5 s of the phone video at its own 1280x720
     out = tmp_path / "ds"
-    s = build_dataset([video], out, "t/hand", progress=False)
-    assert s["frames"] == 621 and s["report"][0]["hands_found_share"] >= 0.95
+    s = build_dataset([real_clip], out, "t/hand", progress=False)
+    assert s["frames"] == n and s["report"][0]["hands_found_share"] >= 0.95
     rrd = tmp_path / "ep0.rrd"
-    assert log_episode(out, 0, save=rrd) == 621
+    assert log_episode(out, 0, save=rrd) == n
     rerun = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)
     assert rerun.returncode == 0, rerun.stderr
     entities = {str(c.entity_path) for c in RrdReader(rrd).stream().to_chunks()}

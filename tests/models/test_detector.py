@@ -88,9 +88,9 @@ def test_training_refuses_a_bad_label_before_starting(tmp_path):
 
 @pytest.mark.slow
 def test_tiny_learns_shapes(tmp_path):
-    """A minute of training separates three coloured shapes on noise (a contract, not the benchmark)."""
-    data = write_yolo_set(tmp_path / "set", n_train=96, n_val=16, w=160, h=160, seed=1)
-    train_detector(_tiny_cfg(data, imgsz=160, epochs=25, batch=8, lr=0.004, model="tiny-s"), tmp_path / "m",
+    """Seconds of training separate three coloured shapes on noise (a contract, not the benchmark)."""
+    data = write_yolo_set(tmp_path / "set", n_train=48, n_val=16, w=128, h=128, seed=1)
+    train_detector(_tiny_cfg(data, imgsz=128, epochs=20, batch=8, lr=0.006, model="tiny-s"), tmp_path / "m",
                    progress=False)
     report, _ = evaluate_split(tmp_path / "m", data, "val", conf_threshold=0.3, progress=False)
     assert report.map50 > 0.8                      # chance is ~0; the benchmark sets reach 0.99

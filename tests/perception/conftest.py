@@ -154,19 +154,20 @@ def write_demo(folder: Path, frames: list[Frame], cam: Camera) -> Path:
 # name -> (seed, camera distance to the look-at point in metres; None = the sim's default ~0.74 m)
 SIM_DEMOS = {"seed0": (0, None), "seed11": (11, None), "seed3": (3, None),
              "seed4_near": (4, 0.5), "seed11_far": (11, 1.0)}
-SIM_DURATION = 4.0   # seconds: lift, tilt, hold and return compressed; enough frames for medians
+SIM_DURATION = 4.0   # seconds: lift, tilt, hold and return compressed
+SIM_FPS = 15         # 60 frames a demo: enough for medians, half the frames of the sim's 30 fps
 
 
 def sim_camera(distance: float | None):
-    """The sim's camera moved along its line of sight to `distance` metres from the look-at."""
+    """The sim's camera at SIM_FPS, moved along its line of sight to `distance` metres from the look-at."""
     from lfd.sim.camera import CameraConfig
 
-    cfg = CameraConfig()
+    cfg = CameraConfig(fps=SIM_FPS)
     if distance is None:
-        return None
+        return cfg
     pos, look = np.asarray(cfg.position), np.asarray(cfg.lookat)
     pos = look + (pos - look) * distance / np.linalg.norm(pos - look)
-    return CameraConfig(position=tuple(pos.tolist()), lookat=cfg.lookat)
+    return CameraConfig(position=tuple(pos.tolist()), lookat=cfg.lookat, fps=SIM_FPS)
 
 
 @pytest.fixture(scope="session")

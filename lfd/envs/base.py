@@ -79,8 +79,9 @@ class PandaEnv(gym.Env):
         """Success as the task's paper defines it, judged on this state's `_truth()`."""
         raise NotImplementedError
 
-    def _after_substep(self, action: np.ndarray) -> None:
-        """Called after every physics step of `step` (a task's own physics, e.g. a grasp weld)."""
+    def _after_step(self, action: np.ndarray) -> None:
+        """Called once a control step, after its physics steps (a task's own bookkeeping, e.g. what
+        the hand holds)."""
 
     @property
     def task_description(self) -> str:
@@ -131,7 +132,7 @@ class PandaEnv(gym.Env):
         self._ctl.command(a[:S.ARM_JOINTS], float(a[S.ARM_JOINTS]))
         for _ in range(self.substeps):
             mujoco.mj_step(self._model, self._data)
-            self._after_substep(a)
+        self._after_step(a)
         self._k += 1
         if self.camera_every and self._k % self.camera_every == 0:
             self._frames = self._render()

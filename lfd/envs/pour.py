@@ -12,10 +12,12 @@ camera (640x480 by default), calibrated once (kept in the lfd cache) as a user w
 observation carries that estimate, never the simulator's camera.  Control: `control_hz` (default 30, a 30 fps demo's frame rate) as
 the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
 
-The grasp: the fingers close physically, and once both touch the source a weld holds it (MuJoCo's
-soft contacts let light fingers that squeeze a 4 mm wall with a tilted cup's force tunnel
-through it; lfd.sim.panda.compile_with_grasp).  Success (`info["is_success"]`): at least 75% of
-the pieces in the target (lfd.eval.metrics.is_success).
+The grasp holds by contact and friction alone: nothing attaches the source to the hand (the
+model has no equality constraint).  The gripper squeezes with GRIP_FORCE (30 N a finger, within
+the Panda hand's 70 N continuous), closes at ~0.1 m/s (GRIP_KV: faster fingers tunnel through a
+4 mm wall) and has rubber pads (lfd.sim.panda.rubber_pads: torsional friction, stiff contacts).
+A source can slip in the hand or drop; `info["grasp"]` says which (lfd.sim.panda.GraspMonitor).
+Success (`info["is_success"]`): at least 75% of the pieces in the target (lfd.eval.metrics.is_success).
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ from lfd.envs.base import PandaEnv
 
 LIVE_COUNTS = {"beads": 30, "pingpong": 3}   # pieces in a live trial, per material
 SETTLE_S = 1.0                               # material settles in the source before the first frame
-GRIP_FORCE = 10.0                            # N on the gripper tendon when closed
+GRIP_FORCE = 60.0                            # N on the gripper tendon when closed (30 N a finger)
+GRIP_KV = 600.0                              # N s/m: free closing at ~0.1 m/s, Franka's own speed
 CAMERA = "front"
 NATIVE = (640, 480)                          # the front camera's sensor; observations may be binned below it
 HANDEYE_VIEWS = 48                           # robot poses of the hand-eye calibration (2.5 mm, 0.2 deg here)
@@ -105,14 +108,15 @@ class PourEnv(PandaEnv):
     def _build(self, seed: int, options: dict) -> None:
         import mujoco
 
-        from lfd.sim.panda import GraspWeld, PandaController, compile_with_grasp
+        from lfd.sim.panda import GraspMonitor, PandaController, rubber_pads
         from lfd.sim.render import CameraRenderer
         from lfd.sim.scenes import CAMERA_NAME, build_scene
 
         self.close()
         cfg = self._scene_config(seed)
         scene = build_scene("panda_pour", cfg)
-        model = compile_with_grasp(scene)
+        model = scene.compile()
+        rubber_pads(model)
         data = mujoco.MjData(model)
         mujoco.mj_resetDataKeyframe(model, data, 0)
         data.ctrl[:7] = data.qpos[model.jnt_qposadr[[model.joint(f"panda/joint{i}").id for i in range(1, 8)]]]
@@ -120,8 +124,8 @@ class PourEnv(PandaEnv):
         for _ in range(int(SETTLE_S / model.opt.timestep)):
             mujoco.mj_step(model, data)
         self._model, self._data, self._scene, self._camera_cfg = model, data, scene, cfg.camera
-        self._ctl = PandaController(model, data, grip_force=GRIP_FORCE)
-        self._weld = GraspWeld(model, data)
+        self._ctl = PandaController(model, data, grip_force=GRIP_FORCE, grip_kv=GRIP_KV)
+        self._grasp = GraspMonitor(model, data)
         self._renderer = CameraRenderer(model, CAMERA_NAME, cfg.camera.width, cfg.camera.height)
         self._source_id = model.body("source").id
         self._xy = {"source": cfg.source_xy, "target": cfg.target_xy}
@@ -137,9 +141,8 @@ class PourEnv(PandaEnv):
         c = calibration(self.calib_seed).at_resolution(NATIVE, (w, h))
         return {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
 
-    def _after_substep(self, action: np.ndarray) -> None:
-        if action[S.ARM_JOINTS] < 0.5 and not self._weld.attached and self._weld.fingers_touch():
-            self._weld.attach()
+    def _after_step(self, action: np.ndarray) -> None:
+        self._grasp.update(closed=action[S.ARM_JOINTS] < 0.5)
 
     def _truth(self) -> dict[str, Any]:
         from lfd.sim.outcome import material_counts
@@ -148,7 +151,7 @@ class PourEnv(PandaEnv):
         # the true cylinder centre (the body origin is the base centre): the measure a demo's state uses
         centre = d.xpos[sid] + d.xmat[sid].reshape(3, 3)[:, 2] * (self._scene.containers["source"].height / 2)
         return {"counts": material_counts(self._model, d, self._scene), "source_centre": centre.copy(),
-                "grasped": bool(self._weld.attached), "n_material": self.n_material, "source": self.source,
+                "grasped": self._grasp.held, "grasp": self._grasp.summary(), "n_material": self.n_material, "source": self.source,
                 "target": self.target, "material": self.material,
                 "source_xy": self._xy["source"], "target_xy": self._xy["target"]}
 

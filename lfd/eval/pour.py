@@ -9,8 +9,9 @@ Measured from the env's truth: the material counts per step (poured fraction, sp
 pouring curve), the source's true centre (its path against the demo's by DTW, over the policy's
 replay of the demo when it reports one, else the whole trial).  Failure reasons, first that
 applies: the policy's own error (it saw fewer than two containers), wrong role (the cylinder it
-took for the source does not stand on the source), not grasped, unreachable (its plan's IK
-missed by IK_OK or more), missed target.
+took for the source does not stand on the source), not grasped (both fingers never held it:
+the grasp is contact and friction alone), dropped (held, then lost with the gripper closed),
+unreachable (its plan's IK missed by IK_OK or more), missed target.
 """
 
 from __future__ import annotations
@@ -41,7 +42,10 @@ class PourMetrics:
     deviation: float | None          # poured fraction minus the expected (None: nothing was done)
     dtw_m: float | None              # DTW of the source path vs the demo's (§3.3.3)
     role_ok: bool | None
-    grasped: bool
+    grasped: bool                    # both fingers held the source at some step (contact alone)
+    dropped: bool                    # ... and then lost it with the gripper closed
+    slip_mm: float                   # worst move of the source in the hand while held
+    slip_deg: float
     curve: list = field(default_factory=list)   # fraction in the target every CURVE_EVERY steps
     curve_dt: float = 0.0
 
@@ -73,7 +77,8 @@ class PourMeter:
         m = PourMetrics(info["source"], info["target"], info["material"], self.n, final,
                         success and M.is_clean(final["spilled"]), poured, M.spillage(final["spilled"], self.n),
                         M.pouring_deviation(poured, self.expected) if acted else None, self._dtw(report) if acted else None,
-                        role_ok, bool(info["grasped"]),
+                        role_ok, bool(info["grasp"]["ever_held"]), info["grasp"]["dropped_at"] is not None,
+                        info["grasp"]["slip_mm"], info["grasp"]["slip_deg"],
                         M.pouring_curve([c["target"] for c in self.counts], self.n)[::CURVE_EVERY].round(4).tolist(),
                         CURVE_EVERY / fps)
         return success, "ok" if success else self._reason(report, role_ok, m), m
@@ -101,6 +106,8 @@ class PourMeter:
             return "wrong role"
         if not m.grasped:
             return "not grasped"
+        if m.dropped:
+            return "dropped"
         ik = getattr(report, "ik_worst", None)
         return "unreachable" if ik is not None and ik >= IK_OK else "missed target"
 

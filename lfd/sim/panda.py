@@ -32,6 +32,12 @@ TCP_OFFSET = (0.0, 0.0, 0.1034)   # hand frame: between the fingertip pads (mena
 MAX_OPENING = 0.08                # metres between the fingers, fully open
 GRIP_FORCE = 60.0                 # N on the gripper tendon when closed on an object (30 N a finger)
 GRIP_KP = 200.0                   # N/m on the tendon's opening while it moves freely
+GRIP_KV = 10.0                    # N s/m on the tendon's speed (light: the pick's fingers close fast)
+# Rubber finger pads (what a Panda that pours is fitted with): torsional friction over a ~1.5 cm
+# patch, so a rim pinch resists the tilted cup's turn about the pinch axis; stiff contacts (two
+# timesteps, as the containers'), so 30 N a finger do not sink the pads through a 4 mm wall.
+PAD_CONDIM, PAD_FRICTION = 6, (1.0, 0.03, 0.0001)    # sliding, torsional (m), rolling (m)
+PAD_SOLREF, PAD_SOLIMP = (0.004, 1.0), (0.95, 0.99, 0.001)
 
 
 @dataclass
@@ -44,26 +50,36 @@ class Plan:
         return float(self.error.max()) if len(self.error) else 0.0
 
 
-def strengthen_gripper(model, force: float = GRIP_FORCE, kp: float = GRIP_KP) -> None:
+def strengthen_gripper(model, force: float = GRIP_FORCE, kp: float = GRIP_KP, kv: float = GRIP_KV) -> None:
     """Make actuator8 squeeze with a constant `force` when closed (ctrl 0), like Franka's gripper.
 
     The menagerie servo (100 N/m towards fully closed) presses a 4 mm rim wall with well under
-    1 N, too little to hold a tilted cup.  New law: force = g*ctrl - force - kp*opening, so ctrl 255
-    still opens fully (g*255 = force + kp*0.04) and ctrl 0 pushes closed with at least `force`.
+    1 N, too little to hold a tilted cup.  New law: force = g*ctrl - force - kp*opening - kv*speed,
+    so ctrl 255 still opens fully (g*255 = force + kp*0.04) and ctrl 0 pushes closed with at least
+    `force`; `kv` (N s/m) sets the free closing speed, about force / kv.
     """
     a = model.actuator(GRIPPER_ACTUATOR).id
     model.actuator_gainprm[a, 0] = (force + kp * MAX_OPENING / 2) / 255.0
-    model.actuator_biasprm[a, :3] = (-force, -kp, -10.0)
+    model.actuator_biasprm[a, :3] = (-force, -kp, -kv)
     model.actuator_forcerange[a] = (-force - kp * MAX_OPENING, force + kp * MAX_OPENING)
+
+
+def rubber_pads(model) -> None:
+    """Give the Panda's finger collision geoms the PAD_* contact (friction with torsion, stiff)."""
+    fingers = {model.body(f"{PANDA_PREFIX}{s}_finger").id for s in ("left", "right")}
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] in fingers and model.geom_contype[g]:
+            model.geom_condim[g], model.geom_friction[g] = PAD_CONDIM, PAD_FRICTION
+            model.geom_solref[g], model.geom_solimp[g, :3] = PAD_SOLREF, PAD_SOLIMP
 
 
 class PandaController:
     """Joint targets for TCP poses and a gripper command in [0, 1] (1 = open)."""
 
-    def __init__(self, model, data, *, grip_force: float = GRIP_FORCE) -> None:
+    def __init__(self, model, data, *, grip_force: float = GRIP_FORCE, grip_kv: float = GRIP_KV) -> None:
         import mujoco
 
-        strengthen_gripper(model, grip_force)
+        strengthen_gripper(model, grip_force, kv=grip_kv)
         self.model, self.data = model, data
         self.chain = IkChain.from_joints(model, list(ARM_JOINTS), HAND_BODY, TCP_OFFSET)
         self.arm_act = np.array([model.actuator(j).id for j in ARM_JOINTS])
@@ -100,72 +116,62 @@ class PandaController:
                                   for i in (1, 2)]))
 
 
-GRASP_WELD = "grasp"
-GRASP_FORCE_CONTACT = 10.0   # N tendon force while the weld holds: fingers rest on the wall, no tunnelling
+DROP_STEPS = 5   # control steps without both fingers on the body: a drop, not contact chatter
 
 
-def compile_with_grasp(scene, body: str = "source"):
-    """Compile a robot `Scene` with an inactive weld between the Panda hand and `body`.
+class GraspMonitor:
+    """What the hand holds, read from contacts alone (nothing attaches `body` to the hand).
 
-    Why a weld: MuJoCo's soft contacts let light fingers that squeeze a 4 mm wall with the force
-    a tilted, filled cup needs (tens of newtons) tunnel through it.  So the gripper closes
-    physically, and once both fingers touch the container (`fingers_touch`) the weld takes over
-    the friction's job (`GraspWeld.attach`).  Material, containers and the arm stay plain physics.
-    """
-    import mujoco
-
-    from lfd.sim.robots import attach_panda
-
-    spec = mujoco.MjSpec.from_string(scene.xml)
-    attach_panda(spec, scene.robot_base)
-    eq = spec.add_equality()
-    eq.name, eq.type, eq.objtype = GRASP_WELD, mujoco.mjtEq.mjEQ_WELD, mujoco.mjtObj.mjOBJ_BODY
-    eq.name1, eq.name2, eq.active = HAND_BODY, body, False
-    eq.solref = [0.004, 1.0]   # 2 timesteps: a stiff weld (a cup has tiny inertia, a soft one lets it swing)
-    eq.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
-    return spec.compile()
-
-
-class GraspWeld:
-    """Attach/detach the hand-container weld of `compile_with_grasp` at the current relative pose."""
+    `update(closed)` once per control step: held = the gripper commanded closed and both fingers
+    touching the body.  From the first held step it keeps the body's pose in the hand frame, and
+    measures how far it has since moved in the hand (`slip_mm`, `slip_deg`, the worst so far); a
+    hold lost for DROP_STEPS steps in a row while the gripper stays closed is a drop (`dropped_at`:
+    the step it was lost)."""
 
     def __init__(self, model, data, body: str = "source") -> None:
         self.model, self.data = model, data
-        self.eq = model.equality(GRASP_WELD).id
         self.hand, self.body = model.body(HAND_BODY).id, model.body(body).id
-        self.fingers = {model.body(f"{PANDA_PREFIX}{s}_finger").id for s in ("left", "right")}
-
-    @property
-    def attached(self) -> bool:
-        return bool(self.data.eq_active[self.eq])
+        fingers = [model.body(f"{PANDA_PREFIX}{s}_finger").id for s in ("left", "right")]
+        gb = model.geom_bodyid
+        self._finger_of = {int(g): int(gb[g]) for g in range(model.ngeom) if gb[g] in fingers}
+        self._body_geoms = {int(g) for g in range(model.ngeom) if gb[g] == self.body}
+        self._fingers = set(fingers)
+        self.held = self.ever = False
+        self.dropped_at: int | None = None
+        self.slip_mm = self.slip_deg = 0.0
+        self._k = self._off = 0
+        self._rel0: tuple[np.ndarray, np.ndarray] | None = None
 
     def fingers_touch(self) -> bool:
-        """Both fingers in contact with the container's geoms."""
+        """Both fingers in contact with the body's geoms."""
         touching = set()
-        gb = self.model.geom_bodyid
-        for c in self.data.contact[: self.data.ncon]:
-            b1, b2 = gb[c.geom1], gb[c.geom2]
-            if b1 == self.body and b2 in self.fingers:
-                touching.add(b2)
-            elif b2 == self.body and b1 in self.fingers:
-                touching.add(b1)
-        return touching == self.fingers
+        for g1, g2 in self.data.contact.geom[: self.data.ncon]:
+            if g1 in self._body_geoms and g2 in self._finger_of:
+                touching.add(self._finger_of[g2])
+            elif g2 in self._body_geoms and g1 in self._finger_of:
+                touching.add(self._finger_of[g1])
+        return touching == self._fingers
 
-    def attach(self) -> None:
-        """Weld at the present relative pose: relpos = body origin in the hand frame, relquat = q_hand^-1 q_body."""
-        import mujoco
+    def _relative(self) -> tuple[np.ndarray, np.ndarray]:
+        d = self.data
+        R = d.xmat[self.hand].reshape(3, 3)
+        return R.T @ (d.xpos[self.body] - d.xpos[self.hand]), R.T @ d.xmat[self.body].reshape(3, 3)
 
-        d, m = self.data, self.model
-        R1 = d.xmat[self.hand].reshape(3, 3)
-        m.eq_data[self.eq, 0:3] = 0.0
-        m.eq_data[self.eq, 3:6] = R1.T @ (d.xpos[self.body] - d.xpos[self.hand])
-        q = np.zeros(4)
-        neg = np.zeros(4)
-        mujoco.mju_negQuat(neg, d.xquat[self.hand])
-        mujoco.mju_mulQuat(q, neg, d.xquat[self.body])
-        m.eq_data[self.eq, 6:10] = q
-        m.eq_data[self.eq, 10] = 1.0
-        d.eq_active[self.eq] = 1
+    def update(self, closed: bool) -> None:
+        self._k += 1
+        self.held = bool(closed) and self.fingers_touch()
+        if self.held and self._rel0 is None:
+            self.ever, self._rel0 = True, self._relative()
+        if self.held:
+            p, R = self._relative()
+            p0, R0 = self._rel0
+            cos = np.clip((np.trace(R0.T @ R) - 1.0) / 2.0, -1.0, 1.0)
+            self.slip_mm = max(self.slip_mm, 1000.0 * float(np.linalg.norm(p - p0)))
+            self.slip_deg = max(self.slip_deg, float(np.degrees(np.arccos(cos))))
+        self._off = 0 if self.held or not (closed and self.ever) else self._off + 1
+        if self._off == DROP_STEPS and self.dropped_at is None:
+            self.dropped_at = self._k - DROP_STEPS + 1
 
-    def detach(self) -> None:
-        self.data.eq_active[self.eq] = 0
+    def summary(self) -> dict:
+        return {"held": self.held, "ever_held": self.ever, "dropped_at": self.dropped_at,
+                "slip_mm": round(self.slip_mm, 2), "slip_deg": round(self.slip_deg, 2)}

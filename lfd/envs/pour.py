@@ -13,7 +13,7 @@ observation carries that estimate, never the simulator's camera.  Control: `cont
 the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
 
 The grasp holds by contact and friction alone: nothing attaches the source to the hand (the
-model has no equality constraint).  The gripper squeezes with GRIP_FORCE (30 N a finger, within
+model's one equality is the hand's own finger coupling).  The gripper squeezes with GRIP_FORCE (30 N a finger, within
 the Panda hand's 70 N continuous), closes at ~0.1 m/s (GRIP_KV: faster fingers tunnel through a
 4 mm wall) and has rubber pads (lfd.sim.panda.rubber_pads: torsional friction, stiff contacts).
 A source can slip in the hand or drop; `info["grasp"]` says which (lfd.sim.panda.GraspMonitor).

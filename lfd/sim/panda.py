@@ -33,7 +33,7 @@ MAX_OPENING = 0.08                # metres between the fingers, fully open
 GRIP_FORCE = 60.0                 # N on the gripper tendon when closed on an object (30 N a finger)
 GRIP_KP = 200.0                   # N/m on the tendon's opening while it moves freely
 GRIP_KV = 10.0                    # N s/m on the tendon's speed (light: the pick's fingers close fast)
-# Rubber finger pads (what a Panda that pours is fitted with): torsional friction over a ~1.5 cm
+# Rubber finger pads (as fitted to Panda fingers for smooth objects): torsional friction over a ~1.5 cm
 # patch, so a rim pinch resists the tilted cup's turn about the pinch axis; stiff contacts (two
 # timesteps, as the containers'), so 30 N a finger do not sink the pads through a 4 mm wall.
 PAD_CONDIM, PAD_FRICTION = 6, (1.0, 0.03, 0.0001)    # sliding, torsional (m), rolling (m)

@@ -15,6 +15,10 @@ SHARED = REPO.parent / "shared"
 REAL_DATA = SHARED / "data" / "real"
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# one core per xdist worker (the suite runs two on two cores): torch's and OpenMP's pools, here and
+# in the subprocesses the tests start (lerobot-train, lerobot-eval), would otherwise run 2 threads
+# each and oversubscribe the cores
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 if (SHARED / "menagerie").is_dir():
     os.environ.setdefault("MENAGERIE_ROOT", str(SHARED / "menagerie"))
 

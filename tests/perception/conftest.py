@@ -154,8 +154,8 @@ def write_demo(folder: Path, frames: list[Frame], cam: Camera) -> Path:
 # name -> (seed, camera distance to the look-at point in metres; None = the sim's default ~0.74 m)
 SIM_DEMOS = {"seed0": (0, None), "seed11": (11, None), "seed3": (3, None),
              "seed4_near": (4, 0.5), "seed11_far": (11, 1.0)}
-SIM_DURATION = 4.0   # seconds: lift, tilt, hold and return compressed
-SIM_FPS = 15         # 60 frames a demo: enough for medians, half the frames of the sim's 30 fps
+SIM_DURATION = 3.0   # seconds: lift, tilt, hold and return compressed
+SIM_FPS = 15         # 45 frames a demo: enough for medians, half the frames of the sim's 30 fps
 
 
 def sim_camera(distance: float | None):

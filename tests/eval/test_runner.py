@@ -89,9 +89,10 @@ def test_a_seeded_episode_runs_finite_repeatable_and_recorded(task, policy, pour
 
 @pytest.mark.slow
 def test_replay_pours_the_demo_and_every_piece_is_accounted_for(pour_dataset, tmp_path):
-    """The thesis's policy end to end through `lfd eval pour --suite own`: the Panda, holding the cup by
-    friction alone (no weld), pours it cleanly (the thesis's success: no piece spilled) along the demo's path.  Seed 1: on seed 0
-    this small 320x240 demo's replay lands 20 of 30 beads (21 with the old weld), a planning miss."""
+    """The thesis's policy end to end through `lfd eval pour --suite own`: the Panda, holding the cup
+    by friction alone (no weld), pours it cleanly (the thesis's success: no piece spilled) along the
+    demo's path.  Seed 1: on seed 0 this small 320x240 demo's replay lands 20 of 30 beads (21 with
+    the old weld), a planning miss."""
     import json
 
     from lfd.cli.main import main

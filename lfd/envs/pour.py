@@ -151,7 +151,7 @@ class PourEnv(PandaEnv):
         # the true cylinder centre (the body origin is the base centre): the measure a demo's state uses
         centre = d.xpos[sid] + d.xmat[sid].reshape(3, 3)[:, 2] * (self._scene.containers["source"].height / 2)
         return {"counts": material_counts(self._model, d, self._scene), "source_centre": centre.copy(),
-                "grasped": self._grasp.held, "grasp": self._grasp.summary(), "n_material": self.n_material, "source": self.source,
+                "grasp": self._grasp.summary(), "n_material": self.n_material, "source": self.source,
                 "target": self.target, "material": self.material,
                 "source_xy": self._xy["source"], "target_xy": self._xy["target"]}
 

@@ -129,7 +129,7 @@ class GraspMonitor:
     the step it was lost)."""
 
     def __init__(self, model, data, body: str = "source") -> None:
-        self.model, self.data = model, data
+        self.data = data
         self.hand, self.body = model.body(HAND_BODY).id, model.body(body).id
         fingers = [model.body(f"{PANDA_PREFIX}{s}_finger").id for s in ("left", "right")]
         gb = model.geom_bodyid

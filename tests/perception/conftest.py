@@ -6,6 +6,7 @@ precision; the sim demos come from `lfd.sim.record.record_demo` (MuJoCo) once pe
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from dataclasses import dataclass, field
@@ -167,7 +168,7 @@ def sim_camera(distance: float | None):
         return cfg
     pos, look = np.asarray(cfg.position), np.asarray(cfg.lookat)
     pos = look + (pos - look) * distance / np.linalg.norm(pos - look)
-    return CameraConfig(position=tuple(pos.tolist()), lookat=cfg.lookat, fps=SIM_FPS)
+    return dataclasses.replace(cfg, position=tuple(pos.tolist()))
 
 
 @pytest.fixture(scope="session")

@@ -31,6 +31,30 @@ def real_data(sub: str) -> Path:
     return path
 
 
+def made_once(tmp_path_factory, name: str, make) -> Path:
+    """A folder `make(path)` fills, made once per test run and shared by its xdist workers.
+
+    Each worker has its own session: a session fixture would otherwise be built by both workers
+    (the same minutes twice).  The first worker to ask builds it under a file lock in the run's
+    shared temp folder; the others wait for the lock and reuse it.  Tests only read it.
+    """
+    from filelock import FileLock
+
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    base = tmp_path_factory.getbasetemp()
+    path = (base.parent if worker else base) / f"shared-{name}"
+    with FileLock(f"{path}.lock"):
+        if not (path / ".made").is_file():
+            if path.exists():                       # a build that failed in another worker: start over
+                import shutil
+
+                shutil.rmtree(path)
+            path.mkdir(parents=True)
+            make(path)
+            (path / ".made").touch()
+    return path
+
+
 def venv_tool(name: str) -> str:
     """A console script installed beside the running Python (the venv may not be on PATH)."""
     import shutil
@@ -66,11 +90,12 @@ def pour_dataset(tmp_path_factory):
     from lfd.sim.camera import CameraConfig
     from lfd.sim.record import record_demo
 
-    root = tmp_path_factory.mktemp("pour")
-    record_demo(root / "demo", seed=4, duration=6.0, source="cup_small", target="cup_large", material="beads",
-                camera=CameraConfig(width=320, height=240))
-    build_dataset([root / "demo"], root / "ds", repo_id="lfd/ds", opts=ExtractOptions(hands=False))
-    return root / "ds"
+    def make(root: Path) -> None:
+        record_demo(root / "demo", seed=4, duration=6.0, source="cup_small", target="cup_large", material="beads",
+                    camera=CameraConfig(width=320, height=240))
+        build_dataset([root / "demo"], root / "ds", repo_id="lfd/ds", opts=ExtractOptions(hands=False))
+
+    return made_once(tmp_path_factory, "pour", make) / "ds"
 
 
 def tiny_act(out, camera: str, h: int, w: int):

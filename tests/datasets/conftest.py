@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.conftest import real_data
+from tests.conftest import made_once, real_data
 
 
 @pytest.fixture(scope="session")
@@ -54,6 +54,9 @@ def sim_demo(tmp_path_factory):
     return out
 
 
+SMALL_SEEDS = (1, 4, 5)
+
+
 @pytest.fixture(scope="session")
 def small_demos(tmp_path_factory):
     """Three 3 s demos at 320x240 (seeds 1, 4, 5: cup sources): small enough for many builds.
@@ -63,9 +66,9 @@ def small_demos(tmp_path_factory):
     from lfd.sim.camera import CameraConfig
     from lfd.sim.record import record_demo
 
-    root = tmp_path_factory.mktemp("small")
-    out = []
-    for seed in (1, 4, 5):
-        out.append(root / f"seed{seed}")
-        record_demo(out[-1], seed=seed, duration=3.0, camera=CameraConfig(width=320, height=240))
-    return out
+    def make(root):
+        for seed in SMALL_SEEDS:
+            record_demo(root / f"seed{seed}", seed=seed, duration=3.0, camera=CameraConfig(width=320, height=240))
+
+    root = made_once(tmp_path_factory, "small_demos", make)
+    return [root / f"seed{seed}" for seed in SMALL_SEEDS]

@@ -16,10 +16,11 @@ import pytest
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 from lfd import constants as C
+from lfd.cli.main import main
 from lfd.datasets.build import build_dataset
 from lfd.datasets.extract import ExtractOptions, extract_episode
 from lfd.datasets.inspect import validate_dataset
-from tests.conftest import venv_tool
+from tests.conftest import made_once, venv_tool
 
 NO_HANDS = ExtractOptions(hands=False)
 
@@ -43,9 +44,12 @@ def _parquet_hash(root) -> str:
 
 @pytest.fixture(scope="module")
 def built(small_demos, tmp_path_factory):
-    out = tmp_path_factory.mktemp("built") / "ds"
-    summary = build_dataset(small_demos, out, "t/pour", opts=NO_HANDS, progress=False)
-    return out, summary
+    def make(root):
+        summary = build_dataset(small_demos, root / "ds", "t/pour", opts=NO_HANDS, progress=False)
+        (root / "summary.json").write_text(json.dumps(summary, default=str))
+
+    root = made_once(tmp_path_factory, "built", make)
+    return root / "ds", json.loads((root / "summary.json").read_text())
 
 
 def test_loads_with_lerobot_and_matches_perception(built, small_demos):
@@ -146,7 +150,7 @@ def test_resume_after_kill_9_equals_uninterrupted(built, small_demos, tmp_path):
     assert not out.exists(), "killed mid-build yet the dataset root exists"
     done = sorted(p.name for p in cache.glob("episode_*.containers.npz"))
     assert 1 <= len(done) < 3, done
-    assert subprocess.run([*cmd, "--resume"], capture_output=True).returncode == 0
+    assert main([*cmd[3:], "--resume"]) == 0                             # resumed in this process
     assert _parquet_hash(out) == _parquet_hash(built[0])
     report = json.loads((out / "meta" / "lfd_build.json").read_text())["report"]
     assert [r["hash"] for r in report] == [r["hash"] for r in built[1]["report"]]

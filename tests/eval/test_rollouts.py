@@ -10,7 +10,7 @@ import subprocess
 import pytest
 
 from lfd.cli.main import main
-from tests.conftest import venv_tool
+from tests.conftest import made_once, venv_tool
 
 TINY_ACT = ("policy.chunk_size: 5\n  policy.n_action_steps: 5\n  policy.dim_model: 32\n  policy.n_heads: 2\n"
             "  policy.dim_feedforward: 64\n  policy.n_encoder_layers: 1\n  policy.n_decoder_layers: 1\n"
@@ -20,11 +20,12 @@ TINY_ACT = ("policy.chunk_size: 5\n  policy.n_action_steps: 5\n  policy.dim_mode
 @pytest.fixture(scope="module")
 def rollouts(pour_dataset, tmp_path_factory):
     """Two replayed pours cut at 40 steps (failures, kept), with the camera and the scene state."""
-    out = tmp_path_factory.mktemp("rollouts") / "ro"
-    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
-                 "--episodes", "2", "--seed", "3", "--max-steps", "40", "--images", "--env-state",
-                 "--out", str(out), "--no-progress"]) == 0
-    return out
+    def make(root):
+        assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                     "--episodes", "2", "--seed", "3", "--max-steps", "40", "--images", "--env-state",
+                     "--out", str(root / "ro"), "--no-progress"]) == 0
+
+    return made_once(tmp_path_factory, "rollouts", make) / "ro"
 
 
 def _recipe(tmp_path, extra: str = "") -> str:
@@ -109,15 +110,18 @@ def test_a_state_based_act_trains_and_runs_closed_loop(rollouts, pour_dataset, t
 
 @pytest.mark.slow
 def test_an_image_act_trained_on_rollouts_runs_in_lerobot_eval(rollouts, tmp_path):
-    """lerobot's own evaluation path: lerobot-eval finds lfd's env through its plugin discovery."""
+    """lerobot's own evaluation path: lerobot-eval finds lfd's env through its plugin discovery (no
+    patch to lerobot) and runs the checkpoint lerobot-train wrote."""
     recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
                      '"observation.images.front": {"type": "VISUAL", "shape": [3, 240, 320]}}\n')
     out = tmp_path / "image_act"
     assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet"]) == 0
     ev = tmp_path / "eval"
     cmd = [venv_tool("lerobot-eval"), "--env.discover_packages_path=lfd.envs", "--env.type=lfd", "--env.task=pour",
-           "--env.episode_length=5", f"--policy.path={out / 'checkpoints' / 'last' / 'pretrained_model'}",
-           "--policy.device=cpu", "--eval.n_episodes=1", "--eval.batch_size=1", "--seed=1000", f"--output_dir={ev}"]
+           "--env.episode_length=4", f"--policy.path={out / 'checkpoints' / 'last' / 'pretrained_model'}",
+           "--policy.device=cpu", "--eval.n_episodes=2", "--eval.batch_size=1", "--seed=1000", f"--output_dir={ev}"]
     res = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "HF_HUB_OFFLINE": "1"}, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
-    assert json.loads((ev / "eval_info.json").read_text())["overall"]["n_episodes"] == 1
+    info = json.loads((ev / "eval_info.json").read_text())
+    assert info["overall"]["n_episodes"] == 2
+    assert info["per_task"][0]["task_group"] == "lfd" and len(info["per_task"][0]["metrics"]["successes"]) == 2

@@ -17,6 +17,7 @@ import pytest
 
 from lfd.geometry.camera import Camera
 from lfd.perception.frames import Frame
+from tests.conftest import made_once
 
 TABLE_Z = 0.75
 
@@ -178,10 +179,12 @@ def sim_demos(tmp_path_factory) -> dict[str, Path]:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from lfd.sim.record import record_demo
 
-    root = tmp_path_factory.mktemp("sim_demos")
-    return {name: Path(record_demo(root / name, seed=seed, duration=SIM_DURATION,
-                                   camera=sim_camera(dist))["out"])
-            for name, (seed, dist) in SIM_DEMOS.items()}
+    def make(root):
+        for name, (seed, dist) in SIM_DEMOS.items():
+            record_demo(root / name, seed=seed, duration=SIM_DURATION, camera=sim_camera(dist))
+
+    root = made_once(tmp_path_factory, "sim_demos", make)
+    return {name: root / name for name in SIM_DEMOS}
 
 
 TWO_CUPS = Scene([Cyl((0.42, 0.05, TABLE_Z)), Cyl((0.60, 0.0, TABLE_Z), radius=0.058, height=0.12, rgb=(40, 80, 220))])

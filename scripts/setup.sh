@@ -11,8 +11,9 @@ cd "$(dirname "$0")/.."
 want_test=0
 [[ "${1:-}" == "--test" ]] && want_test=1
 
-# Offscreen rendering for MuJoCo: EGL (Mesa) and OSMesa as a fallback.
-apt_pkgs=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 libgl1)
+# Offscreen rendering for MuJoCo: EGL (Mesa) and OSMesa as a fallback; espeak-ng (GPL-3.0, run as a
+# separate program, never linked) speaks the test commands of `lfd eval speech` and the speech tests.
+apt_pkgs=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 libgl1 espeak-ng)
 missing=()
 for p in "${apt_pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then

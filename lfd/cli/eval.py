@@ -20,6 +20,7 @@ SUBCOMMANDS: dict[str, str] = {
     "pick": "lfd.cli.eval_pick",
     "pour": "lfd.cli.eval_pour",
     "run": "lfd.cli.eval_run",
+    "speech": "lfd.cli.eval_speech",
 }
 
 

@@ -31,6 +31,7 @@ VERBS: dict[str, str] = {
     "train": "lfd.cli.train",
     "eval": "lfd.cli.eval",
     "predict": "lfd.cli.predict",
+    "listen": "lfd.cli.listen",
     "models": "lfd.cli.models",
 }
 

@@ -38,6 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--epochs", type=integer(1, 100_000), default=None, help="passes over the sentences (default 60)")
     p.add_argument("--templates-per-object", type=integer(0, 100_000), default=None, help="0 = all 3 608 templates")
     p.add_argument("--seed", type=SEED, default=None)
+    p.add_argument("--commands", type=Path, nargs="+", default=None,
+                   help="held-out command files (known: {object: [commands]}, unknown: [...]) to evaluate on; "
+                        "default: the recipe's `commands:`")
     p.add_argument("--out", type=out_dir, default="outputs/prompt", help="model folder (default outputs/prompt)")
     p.add_argument("--results", type=out_dir, default=None, help="also write RESULTS.md / RESULTS.json here")
     p.add_argument("--no-progress", action="store_true")
@@ -50,7 +53,7 @@ def build_config(args: argparse.Namespace):
     from lfd.models.prompt import PromptConfig
 
     base = {} if args.config is None else dataclasses.asdict(load_yaml(PromptRecipe, args.config))
-    base = {k: v for k, v in base.items() if v is not None}
+    base = {k: v for k, v in base.items() if v is not None and k != "commands"}
     if args.objects_from is not None:
         from lfd.models.detector.data import load_data_yaml
 
@@ -67,6 +70,9 @@ def build_config(args: argparse.Namespace):
 class PromptRecipe:
     """The recipe's keys, checked against PromptConfig's before the objects are known."""
     objects: tuple | None = None
+    words: tuple | None = None
+    templates_per_description: int | None = None
+    commands: tuple | None = None       # held-out command files (lfd.models.prompt_commands)
     encoder: str | None = None
     encoder_weights: str | None = None
     hidden: int | None = None
@@ -86,19 +92,39 @@ def run(args: argparse.Namespace) -> int:
 
     from lfd.models.prompt import evaluate_prompts, train_prompt_classifier
 
+    from lfd.models.prompt_commands import evaluate_commands, load_commands, training_overlap
+
     cfg = build_config(args)
+    command_files = [load_commands(f) for f in _command_files(args)]         # bad files fail before training
     t0 = time.monotonic()
-    clf, stats = train_prompt_classifier(cfg, progress=not args.no_progress)
+    held_out = frozenset().union(*(c.sentences() for c in command_files))  # never trained on
+    clf, stats = train_prompt_classifier(cfg, progress=not args.no_progress, exclude=held_out)
     metrics = {**evaluate_prompts(clf), "train": {**stats, "seconds": round(time.monotonic() - t0, 1)}}
+    metrics["commands"] = [{**evaluate_commands(clf, c), "training_sentences": training_overlap(cfg, c, held_out)}
+                           for c in command_files]
     clf.save(args.out, metrics)
     print(f"held-out paraphrases: accuracy {metrics['accuracy']:.3f} ({metrics['n_known']}); unknown objects "
           f"rejected {metrics['unknown_rejected']:.3f} ({metrics['n_unknown']}) at threshold {cfg.threshold:g} -> {args.out}")
+    for c in metrics["commands"]:
+        print(f"{c['source']}: right object {c['accuracy']:.3f}, wrong object accepted {c['wrong_accepted']:.3f} "
+              f"({c['n_known']}); unknown rejected {c['unknown_rejected']:.3f} ({c['n_unknown']})")
     if args.results is not None:
         from lfd.eval.report import write_report
 
         write_report(args.results.with_suffix(""), f"Prompt classifier: {len(cfg.objects)} objects ({cfg.encoder} encoder)",
                      _command(args), markdown(cfg, metrics), {"config": dataclasses.asdict(cfg), **metrics})
     return 0
+
+
+def _command_files(args: argparse.Namespace) -> list[Path]:
+    """--commands, else the recipe's `commands:` (paths relative to the working directory)."""
+    if args.commands is not None:
+        return list(args.commands)
+    if args.config is None:
+        return []
+    from lfd.config import load_yaml
+
+    return [Path(p) for p in (load_yaml(PromptRecipe, args.config).commands or ())]
 
 
 def _command(args: argparse.Namespace) -> str:
@@ -115,6 +141,8 @@ def _command(args: argparse.Namespace) -> str:
     for dest in FLAGS:
         if getattr(args, dest) is not None:
             parts += ["--" + dest.replace("_", "-"), str(getattr(args, dest))]
+    if args.commands is not None:
+        parts += ["--commands", *map(str, args.commands)]
     parts += ["--out", str(args.out), "--results", str(args.results)]
     return " ".join(shlex.quote(p) for p in parts)
 
@@ -137,6 +165,34 @@ Held out: {m['eval_templates']} paraphrase templates not used in training, fille
 
 At the model's threshold {cfg.threshold:g}: accuracy **{m['accuracy']:.4f}** (top-1 without rejection
 {m['top1_accuracy']:.4f}), unknown rejected **{m['unknown_rejected']:.4f}**.  Unknown prompts accepted (first 10):
+
+{leaked}
+""" + "".join(commands_markdown(c, t.get("held_out_removed", 0)) for c in m.get("commands", []))
+
+
+def commands_markdown(c: dict, removed: int) -> str:
+    """One held-out command file: the three rates, the confusion per object, every error."""
+    objects = list(c["confusion"])
+    head = "| is \\ picked | " + " | ".join(objects) + " | rejected |\n" + "|---" * (len(objects) + 2) + "|\n"
+    rows = "".join(f"| {o} | " + " | ".join(str(c["confusion"][o].get(p, "")) for p in [*objects, "rejected"]) + " |\n"
+                   for o in objects)
+    errors = "\n".join(f"- {e}" for e in c["errors"]) or "- none"
+    leaked = "\n".join(f"- {e}" for e in c["accepted_unknown"]) or "- none"
+    return f"""
+## Held-out commands: `{c['source']}`
+
+{c['n_known']} commands that describe a registered object or call it by another name, {c['n_unknown']} for
+objects that are not registered.  None is trained on: the {removed} template sentences equal to a held-out
+command were left out of training ({len(c['training_sentences'])} remain).  At threshold
+{c['threshold']:g}: right object **{c['accuracy']:.4f}**, a wrong object accepted **{c['wrong_accepted']:.4f}**,
+rejected {c['rejected']:.4f}; unknown rejected **{c['unknown_rejected']:.4f}**.
+
+{head}{rows}
+Errors:
+
+{errors}
+
+Unknown commands accepted:
 
 {leaked}
 """

@@ -91,9 +91,53 @@ def check_prompt(text: str, where: str = "prompt") -> str:
     return clean
 
 
+# Unregistered things described in words (outlier exposure for descriptive commands, as DISTRACTORS
+# are for names).  None of them is an object of eval/prompts/*.yaml's unknown commands.
+DISTRACTOR_DESCRIPTIONS = (
+    "small metal piece for opening a lock", "folding case for money and cards", "device that shows the time",
+    "light that stands on a desk", "wax stick with a wick", "thin pointed steel for sewing",
+    "piece of iron that attracts metal", "coiled wire that bounces back", "toothed wheel of a machine",
+    "small disc sewn onto a shirt", "soft square for washing dishes", "cloth for drying your hands",
+    "bar for washing your hands", "flat dish for food", "deep dish for cereal", "container of water with a cap",
+    "device for making phone calls", "pages bound together to read", "device for doing sums",
+    "thing you wear over your ears to hear music", "cover that keeps off the rain", "lenses you wear to see better",
+    "band worn on a finger", "blade for carving wood", "tool that holds two pieces together while they dry",
+    "length of twisted fibre", "remote control for the television", "torch for seeing in the dark",
+    "stick of chalk for the blackboard", "ink cartridge for a printer", "large external hard disk",
+    "memory card for a camera", "stick of lip balm", "tube of toothpaste", "roll of string",
+    "metal hook for hanging a coat", "brush for sweeping the floor", "pot plant for the windowsill",
+    "toy for a small child", "box of matches",
+)
+DESCRIBED = ("the {x}", "a {x}", "{x}", "i need the {x}", "something that is a {x}")
+
+
+def words_of(phrases: tuple[str, ...], where: str) -> tuple[str, ...]:
+    """Aliases or descriptions: lower case, single spaces, non-empty."""
+    out = tuple(" ".join(str(p).lower().split()) for p in phrases)
+    if any(not p for p in out):
+        raise ValueError(f"{where}: an empty phrase; give words or leave the entry out")
+    return out
+
+
+@dataclass(frozen=True)
+class ObjectWords:
+    """Other ways people call a registered object: `aliases` are names ("biro", "ballpoint pen"),
+    `descriptions` noun phrases of what it is or is for ("tool for driving screws").  The prompt
+    classifier trains on both as well as on the object's own name (issue #23)."""
+    name: str
+    aliases: tuple[str, ...] = ()
+    descriptions: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "aliases", words_of(self.aliases, f"words of {self.name}: aliases"))
+        object.__setattr__(self, "descriptions", words_of(self.descriptions, f"words of {self.name}: descriptions"))
+
+
 @dataclass(frozen=True)
 class PromptConfig:
     objects: tuple[str, ...] = ()
+    words: tuple[ObjectWords, ...] = ()  # aliases and descriptions of some of the objects
+    templates_per_description: int = 60 # training sentences per description (sampled templates)
     encoder: str = "minilm"             # registry lfd.models.text_encoders.TEXT_ENCODERS
     encoder_weights: str = ""           # clip: a local Hugging Face folder (required); minilm: optional
     hidden: int = 256                   # the paper's 512 -> 256 -> n
@@ -117,6 +161,24 @@ class PromptConfig:
             raise ValueError(f"threshold={self.threshold}: must be in (0, 1)")
         if self.hidden < 1 or self.epochs < 1 or self.batch < 1:
             raise ValueError("hidden, epochs and batch must be >= 1")
+        self._check_words(names)
+
+    def _check_words(self, names: list[str]) -> None:
+        owner = {}
+        for w in self.words:
+            if w.name not in self.objects:
+                raise ValueError(f"words for '{w.name}': not one of the objects {list(self.objects)}")
+            for a in w.aliases:
+                if a in names and a != phrase(w.name) or owner.get(a, w.name) != w.name:
+                    raise ValueError(f"alias '{a}' of '{w.name}' already names '{owner.get(a, a)}'; "
+                                     "an alias must name one object only")
+                owner[a] = w.name
+
+    def phrases(self) -> list[tuple[list[str], list[str]]]:
+        """Per object: (its names: own name + aliases, its descriptions)."""
+        by = {w.name: w for w in self.words}
+        return [([phrase(o), *(by[o].aliases if o in by else ())], list(by[o].descriptions if o in by else ()))
+                for o in self.objects]
 
 
 class PromptHead(nn.Module):
@@ -199,21 +261,31 @@ def _sample(templates: list[str], k: int, rng: np.random.Generator) -> list[str]
     return [templates[i] for i in rng.choice(len(templates), k, replace=False)]
 
 
-def training_sentences(cfg: PromptConfig) -> tuple[list[str], np.ndarray]:
-    """Sentences and labels (object index, or -1 for a distractor)."""
+def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset()) -> tuple[list[str], np.ndarray]:
+    """Sentences and labels (object index, or -1 for a distractor); none of `exclude` (held-out commands)."""
     rng = np.random.default_rng(cfg.seed)
     templates = train_templates()
     texts, labels = [], []
-    for i, obj in enumerate(cfg.objects):
-        for t in _sample(templates, cfg.templates_per_object, rng):
-            texts.append(t.format(x=phrase(obj)))
-            labels.append(i)
-    registered = {phrase(o) for o in cfg.objects}
+
+    def add(fill: str, label: int, k: int, extra: tuple[str, ...] = ()) -> None:
+        for t in _sample(templates + list(extra), k, rng):
+            texts.append(t.format(x=fill))
+            labels.append(label)
+
+    for i, (names, descriptions) in enumerate(cfg.phrases()):
+        share = -(-cfg.templates_per_object // len(names))       # the object's budget, split over its names
+        for name in names:
+            add(name, i, share)
+        for d in descriptions:
+            add(d, i, cfg.templates_per_description, DESCRIBED)
+    registered = {n for names, _ in cfg.phrases() for n in names}
     for noun in (d for d in DISTRACTORS if d not in registered):
-        for t in _sample(templates, cfg.templates_per_distractor, rng):
-            texts.append(t.format(x=noun))
-            labels.append(-1)
-    return texts, np.array(labels, np.int64)
+        add(noun, -1, cfg.templates_per_distractor)
+    if cfg.words:                          # descriptive commands: unregistered things described too
+        for d in DISTRACTOR_DESCRIPTIONS:
+            add(d, -1, cfg.templates_per_distractor, DESCRIBED)
+    keep = [k for k, t in enumerate(texts) if t not in exclude]
+    return [texts[k] for k in keep], np.array(labels, np.int64)[keep]
 
 
 def fit_head(x: torch.Tensor, y: torch.Tensor, cfg: PromptConfig, progress: bool = True) -> tuple[PromptHead, list]:
@@ -241,18 +313,21 @@ def fit_head(x: torch.Tensor, y: torch.Tensor, cfg: PromptConfig, progress: bool
     return head.eval(), history
 
 
-def train_prompt_classifier(cfg: PromptConfig, progress: bool = True, encoder=None) -> tuple[PromptClassifier, dict]:
+def train_prompt_classifier(cfg: PromptConfig, progress: bool = True, encoder=None,
+                            exclude: frozenset[str] = frozenset()) -> tuple[PromptClassifier, dict]:
     """Encode the training sentences once (the encoder stays frozen), then fit the head.
 
     `encoder`: an already loaded TextEncoder for cfg.encoder (saves reloading it); default: load it.
+    `exclude`: sentences never trained on (the held-out commands it will be evaluated on).
     """
     from lfd.models.text_encoders import load_text_encoder
 
     enc = encoder or load_text_encoder(cfg.encoder, cfg.encoder_weights)
-    texts, labels = training_sentences(cfg)
+    texts, labels = training_sentences(cfg, exclude)
     x = enc.encode(texts)                                                              # (N, d)
     head, history = fit_head(x, torch.from_numpy(labels), cfg, progress)
     stats = {"sentences": len(texts), "known": int((labels >= 0).sum()), "distractor": int((labels < 0).sum()),
+             "held_out_removed": len(training_sentences(cfg)[0]) - len(texts) if exclude else 0,
              "templates": len(train_templates()), "final_loss": history[-1]}
     return PromptClassifier(enc, head, cfg), stats
 

@@ -144,6 +144,11 @@ CASES = [
     (["predict", "pick up the pen", "--image", "{img}", "--detector", DET], 2, "a prompt needs --prompt-model"),
     (["predict", "--image", "{img}", "--detector", DET, "--out", "{tmp}/p.gif"], 2, "must end in .png"),
     (["predict", "--image", "{img}", "--detector", DET, "--out", "/sys/p.png"], 2, "cannot write in /sys"),
+    # listen
+    (["listen", "{tmp}/none.wav"], 2, "argument audio"),
+    (["listen", "{file}"], 2, "not a PCM WAV file"),
+    (["listen", "{img}"], 2, "not a PCM WAV file"),
+    (["listen", "{file}", "--out", "{tmp}/heard.txt"], 2, "must end in .json"),
     # models
     (["models", "fetch", "nope"], 2, "nope"),
     (["models", "path", "nope"], 2, "nope"),

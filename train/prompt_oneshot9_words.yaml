@@ -1,0 +1,53 @@
+# The one-shot paper's prompt classifier (seed 003 §3.2) for its nine objects, with the offline
+# MiniLM encoder (384 -> 256 -> 9) in place of CLIP, trained also on other names and descriptions
+# of the objects (issue #23), evaluated on held-out descriptive commands.
+#
+#   lfd train prompt --config train/prompt_oneshot9_words.yaml --out outputs/prompt/oneshot9_words --results eval/results/prompt_oneshot9_words
+objects: [nut, pen, eraser, screw, screwdriver, spoon, glue_stick, usb_stick, lip_corrector]
+encoder: minilm
+hidden: 256
+epochs: 60
+threshold: 0.5               # top probability under it: rejected (no registered object named)
+templates_per_object: 400    # of the 3 608 templates: 3 600 object sentences
+templates_per_distractor: 30 # outlier exposure: ~3 900 sentences of 130 unregistered objects
+seed: 0
+# Other names and descriptions: the head trains on them as on the names.  Written from what each
+# object is, after eval/prompts/oneshot9_descriptive.yaml (held out) was committed, never copied from it.
+templates_per_description: 60
+commands: [eval/prompts/oneshot9_descriptive.yaml, eval/prompts/oneshot9_descriptive_dev.yaml]
+words:
+  - name: nut
+    aliases: [hex nut, hexagon nut, threaded nut, steel nut]
+    descriptions: [hexagonal metal fastener, metal part with a threaded hole that screws onto a bolt,
+                   fastener that tightens onto a bolt, six-sided nut for a bolt, nut you screw onto a bolt by hand]
+  - name: pen
+    aliases: [ballpoint pen, ballpoint, biro, ink pen, rollerball pen]
+    descriptions: [instrument for writing in ink, thing people write on paper with, writing instrument,
+                   pen for writing notes]
+  - name: eraser
+    aliases: [rubber, pencil eraser, india rubber, rubber eraser]
+    descriptions: [block that rubs out pencil marks, thing for removing pencil writing,
+                   soft rubber for erasing mistakes]
+  - name: screw
+    aliases: [wood screw, machine screw, phillips screw, slotted screw]
+    descriptions: [threaded metal pin with a head that is driven into wood, pointed fastener with a spiral thread,
+                   small fastener you turn into a hole, screw for fixing things to a wall]
+  - name: screwdriver
+    aliases: [driver, phillips screwdriver, flathead screwdriver, flat screwdriver, turnscrew, screw driver]
+    descriptions: [hand tool for driving screws in and out, tool with a handle and a shaft that turns screws,
+                   tool to tighten or loosen a screw, tool you need to screw or unscrew something]
+  - name: spoon
+    aliases: [teaspoon, tablespoon, soup spoon, dessert spoon]
+    descriptions: [utensil for stirring and eating, cutlery with a small bowl at the end,
+                   kitchen utensil for scooping soup or sugar]
+  - name: glue_stick
+    aliases: [glue, pritt stick, gluestick, paper glue, adhesive stick]
+    descriptions: [solid glue in a twist-up tube, stick for gluing paper, something that sticks paper together]
+  - name: usb_stick
+    aliases: [usb drive, flash drive, thumb drive, memory stick, pen drive, usb key, usb flash drive]
+    descriptions: [small storage device that plugs into a computer, stick for carrying files between computers,
+                   portable memory for files]
+  - name: lip_corrector
+    aliases: [correction pen, correction fluid, tipp-ex, white-out, liquid paper, corrector, correction tape]
+    descriptions: [pen of white fluid that covers ink mistakes, thing that paints over writing errors,
+                   white correction liquid for typos]

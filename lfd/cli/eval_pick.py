@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir, out_stem
+from lfd.cli.args import MAX_TRIALS, SEED, in_file, integer, out_dir, out_stem
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,6 +34,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cvrzs", type=Path, help="root of per-object folders from `lfd train cvrzs`")
     p.add_argument("--default-models", action="store_true",
                    help="use the models embedded in lfd (lfd/assets/pick; grasp regressor for the pen)")
+    p.add_argument("--speech", action="store_true",
+                   help="speak each trial's command (espeak-ng, seeded voice and 10-20 dB noise) and give the "
+                        "policy what `lfd listen` heard")
+    p.add_argument("--command-audio", type=in_file, default=None,
+                   help="a recorded command (WAV) for every trial: its transcript is the prompt")
     p.add_argument("--rerun-dir", type=out_dir, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
     p.add_argument("--out", type=out_stem, default="eval/results/pick", help="results stem: OUT.md, OUT.json")
     p.add_argument("--no-progress", action="store_true")
@@ -55,12 +60,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         dirs = (args.prompt_model, args.detector, args.cvrzs)
     args.objects = args.objects or list(ONESHOT9)
+    if args.speech and args.command_audio is not None:
+        raise LfdUserError("--speech synthesizes each trial's command, --command-audio gives one recording: pass one")
+    hear = None
+    if args.speech or args.command_audio is not None:
+        from lfd.speech.evaluate import Spoken
+
+        hear = Spoken(dirs[0], args.seed, args.command_audio)
     from lfd.cli.main import command_line
 
     command = command_line(args)
     result = evaluate_pick(args.objects, args.trials, args.seed, prompt_dir=dirs[0], detector_dir=dirs[1],
                            cvrzs_root=dirs[2], rerun_dir=args.rerun_dir, n_objects=args.n_objects,
-                           progress=not args.no_progress,
+                           progress=not args.no_progress, hear=hear,
                            on_trial=lambda r: write_results(r, args.out, command))   # a cut run keeps its trials
     md, js = write_results(result, args.out, command)
     for name, s in result["summary"].items():

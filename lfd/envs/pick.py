@@ -11,7 +11,8 @@ Scene of a seed: the target and `n_objects - 1` others of the nine one-shot obje
 non-overlapping poses on the mat (lfd.sim.scenes.pick.random_placements), settled for 0.5 s with
 the arm at home and the gripper open; the bin beside the mat, outside the camera's view.  The
 target is `options["target"]`, else the env's `target`, else drawn from the seed.  The prompt is
-one of six phrasings, chosen by the seed.  Control: 100 Hz (5 physics steps of 2 ms).  The top
+one of six phrasings, chosen by the seed, or `options["prompt"]` (e.g. a spoken command's transcript,
+"" when nothing was heard).  Control: 100 Hz (5 physics steps of 2 ms).  The top
 camera is calibrated once (kept in the lfd cache) as a user would (checkerboard intrinsics, then hand-eye with
 the Panda holding a board: lfd.sim.calibration.calibrate); the observation carries that estimate.
 Success (`info["is_success"]`): the target rests inside the bin.
@@ -136,7 +137,7 @@ class PickEnv(PandaEnv):
         self._model, self._data, self._ctl = model, data, ctl
         self._placements, self._target = tuple(placements), target
         self._target_id = model.body(target).id
-        self._prompt = prompt_for(target, seed)
+        self._prompt = str(options["prompt"]) if "prompt" in options else prompt_for(target, seed)
         if self._renderer is None:
             from lfd.sim.render import CameraRenderer
             from lfd.sim.scenes.workspace import TOP_CAMERA

@@ -147,11 +147,13 @@ def calibration_summary(calib_seed: int = 0) -> dict:
 
 def evaluate_pick(objects: list[str], trials: int = 20, seed: int = 0, *, prompt_dir=None, detector_dir=None,
                   cvrzs_root=None, rerun_dir=None, n_objects: int = 4, progress: bool = False, calib_seed: int = 0,
-                  on_trial=None) -> dict:
+                  on_trial=None, hear=None) -> dict:
     """`trials` trials per object with `cvrzs_pick` (model folders; None: the embedded ones).
 
     Trials run round-robin over the objects (trial 0 of each, then trial 1, ...), and `on_trial`
     gets the result so far after each one, so a run cut short still covers every object evenly.
+    `hear(target, seed) -> {"said": ..., "heard": transcript or ""}`: the trial's command is spoken
+    and the policy gets what was heard (lfd.speech.evaluate.Spoken), listed in result["speech"].
     """
     from lfd.eval.runner import run_trials
     from lfd.policies import PolicyOptions
@@ -162,6 +164,12 @@ def evaluate_pick(objects: list[str], trials: int = 20, seed: int = 0, *, prompt
               "calibration": calibration_summary(calib_seed), "rows": []}
     episodes = [Episode(trial_seed(seed, o, i), {"target": o}, f"{o}_{trial_seed(seed, o, i)}")
                 for i in range(trials) for o in objects]
+    if hear is not None:
+        result["speech"] = []
+        for ep in episodes:
+            h = hear(ep.options["target"], ep.seed)
+            ep.options["prompt"] = h["heard"]
+            result["speech"].append({"trial": ep.stem, **h})
 
     def update(done) -> None:
         result["rows"] = [t.row() for t in done]
@@ -194,6 +202,10 @@ def markdown(result: dict, command: str) -> str:
               f"{100 * e['focal_rel_error']:.3f} %, principal point {e['principal_point_px']:.2f} px, camera position "
               f"{1000 * e['position_error_m']:.2f} mm, rotation {e['rotation_error_deg']:.3f} deg "
               f"({views[0]} intrinsic and {views[1]} hand-eye views).", ""]
+    if result.get("speech"):
+        lines += ["Spoken commands (espeak-ng or the recording given, then `lfd listen`): what was said and heard.", ""]
+        lines += md_table(["trial", "said", "heard"], [[h["trial"], h["said"], h["heard"] or f"({h['why']})"]
+                                                       for h in result["speech"]])
     return "\n".join(lines)
 
 

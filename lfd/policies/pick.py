@@ -167,6 +167,8 @@ class PickPolicy:
         self.table_z = float(table_z)
 
     def perceive(self, rgb: np.ndarray, prompt: str) -> Perception:
+        if not prompt.strip():                       # a spoken command of which nothing was heard
+            return Perception(prompt, "rejected_prompt", None, 0.0)
         r = self.models.prompt.classify([prompt])[0]
         seen = Perception(prompt, "rejected_prompt", r.object, r.confidence)
         if r.object is None:

@@ -91,3 +91,41 @@ classifier's threshold applies to the transcripts.
 |---|---|---|---|---|
 {lines}
 """
+
+
+class Spoken:
+    """The commands of pick trials, spoken: each trial's prompt (lfd.envs.pick.prompt_for) said by a
+    seeded espeak-ng voice with seeded noise, or one recorded `audio` file for every trial; `__call__`
+    gives what was said and what the listener heard ("" for nothing)."""
+
+    def __init__(self, prompt_dir, seed: int = 0, audio=None, snr=(10.0, 20.0)) -> None:
+        from lfd.models.prompt import PromptClassifier
+        from lfd.speech.listen import Listener, spoken_names
+        from lfd.speech.synth import espeak
+
+        cfg = PromptClassifier.load(prompt_dir).cfg if prompt_dir is not None else None
+        if cfg is None:
+            from lfd.policies.pick import default_models
+
+            cfg = PromptClassifier.load(default_models([])["prompt"]).cfg
+        self.ear, self.seed, self.snr, self.audio = Listener(*spoken_names(cfg)), seed, snr, audio
+        self._recorded = None
+        if audio is None:
+            espeak()                                   # the tool is there before any trial runs
+        else:
+            t = self.ear.transcribe_file(audio)
+            self._recorded = {"said": f"(recording {audio})", "heard": t.text or "", "why": t.reason}
+
+    def __call__(self, target: str, trial_seed: int) -> dict:
+        if self._recorded is not None:
+            return dict(self._recorded)
+        from lfd.envs.pick import prompt_for
+        from lfd.speech.synth import VOICES, add_noise, speak
+
+        rng = np.random.default_rng([self.seed, trial_seed])
+        text = prompt_for(target, trial_seed)
+        voice, speed, pitch = VOICES[rng.integers(len(VOICES))], int(rng.integers(130, 181)), int(rng.integers(35, 66))
+        snr = round(float(rng.uniform(*self.snr)), 1)
+        t = self.ear.transcribe(add_noise(speak(text, voice, speed, pitch), snr, rng))
+        return {"said": text, "voice": voice, "speed": speed, "pitch": pitch, "snr_db": snr,
+                "heard": t.text or "", "why": t.reason}

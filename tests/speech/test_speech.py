@@ -78,3 +78,26 @@ def test_a_spoken_command_reaches_its_object_with_sockets_blocked(tmp_path, caps
     assert no_network == []
     got = json.loads((tmp_path / "heard.json").read_text())
     assert got["object"] == "screwdriver" and "screwdriver" in got["transcript"], got
+
+
+@needs_espeak
+def test_a_recorded_command_is_every_pick_trials_prompt_and_silence_picks_nothing(tmp_path):
+    """`lfd eval pick --command-audio`: the transcript becomes the env's prompt; nothing heard is an
+    empty prompt, which the pick policy rejects instead of guessing an object."""
+    from lfd.envs import make
+    from lfd.policies.pick import PickPolicy
+    from lfd.speech.evaluate import Spoken
+    from lfd.speech.synth import speak
+
+    write_wav(tmp_path / "cmd.wav", speak("please pick up the pen", "en-gb", 150, 50))
+    write_wav(tmp_path / "quiet.wav", np.zeros(16000, np.int16))
+    said = Spoken(None, 0, tmp_path / "cmd.wav")
+    assert said("pen", 3)["heard"] == said("screwdriver", 4)["heard"] == "please pick up the pen"
+    quiet = Spoken(None, 0, tmp_path / "quiet.wav")("pen", 3)
+    assert quiet["heard"] == "" and quiet["why"] == "no speech"
+    env = make("pick")
+    env.reset(seed=1, options={"target": "pen", "prompt": ""})
+    assert env.unwrapped.task_description == ""
+    env.close()
+    seen = PickPolicy.perceive(object.__new__(PickPolicy), np.zeros((8, 8, 3), np.uint8), " ")
+    assert seen.status == "rejected_prompt" and seen.object is None

@@ -30,6 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--suite", choices=("tables", "own"), default="tables",
                    help="tables: Tables 9.1-9.3 and the baseline; own: the demo's own containers only")
     p.add_argument("--baseline", action="store_true", help="with --suite own: run the DINOBot-style baseline")
+    p.add_argument("--depth-noise", default=None, metavar="default|YAML",
+                   help="with --suite own: the live depth with a stereo sensor's noise ('default': "
+                   "configs/depth_noise.yaml's model; default: perfect depth)")
     p.add_argument("--rerun-dir", type=out_dir, default=None, help="one .rrd per trial of the demo's own cell")
     p.add_argument("--out-dir", type=out_dir, default="eval/results", help="where pour.md / pour.json go")
     p.set_defaults(func=run)
@@ -53,13 +56,20 @@ def _materials(roots: list[Path]) -> dict[str, Path]:
 def run(args) -> int:
     from lfd.cli.main import command_line
 
+    if args.depth_noise is not None:
+        from lfd.errors import LfdUserError
+        from lfd.sim.depth_noise import load_depth_noise
+
+        if args.suite != "own":
+            raise LfdUserError("--depth-noise applies to --suite own; the tables run on perfect depth")
+        load_depth_noise(args.depth_noise)            # a bad YAML fails before any trial
     datasets = _materials(args.dataset)
     if args.suite == "own":
         from lfd.eval.pour import evaluate_pour, own_page
         from lfd.eval.report import write_report
 
         res = evaluate_pour(args.dataset[0], trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,
-                            baseline=args.baseline, progress=True)
+                            baseline=args.baseline, progress=True, depth_noise=args.depth_noise)
         stem = args.out_dir / f"pour_own{'_baseline' if args.baseline else ''}"
         md, js = write_report(stem, f"Pour: the demo's own containers ({'DINOBot-style baseline' if args.baseline else 'align + replay'})",
                               command_line(args), own_page(res), res)

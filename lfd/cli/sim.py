@@ -52,6 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--camera-config", type=Path, default=None,
                    help="YAML with CameraConfig fields (width, height, fovy_deg, position, lookat, fps, "
                    "depth_max); flags above override it")
+    r.add_argument("--depth-noise", default=None, metavar="default|YAML",
+                   help="give the depth a stereo sensor's noise: 'default' for lfd's model (configs/depth_noise.yaml), "
+                   "or a YAML of lfd.sim.depth_noise.DepthNoise fields (default: the simulator's perfect depth)")
     r.set_defaults(func=run_record)
 
 
@@ -82,11 +85,13 @@ def run_record(args) -> int:
         if name is not None:
             reg.get(name)
     check_out_dir(args.out)
-    camera = _camera(args)
+    from lfd.sim.depth_noise import load_depth_noise
+
+    camera, noise = _camera(args), load_depth_noise(args.depth_noise)
     try:
         summary = record_demo(args.out, scene=args.scene, seed=args.seed, duration=args.duration,
                               source=args.source, target=args.target, material=args.material,
-                              n_material=args.n_material, camera=camera, progress=True)
+                              n_material=args.n_material, camera=camera, depth_noise=noise, progress=True)
     except ValueError as exc:  # config validation (positions, counts)
         raise LfdUserError(str(exc)) from None
     print(json.dumps(summary, indent=1))

@@ -8,9 +8,11 @@
 Scene of a seed: the two containers at seeded places (`layout="far"`: the target 0.50-0.56 m from
 the robot base's x, the source nearer; "near": the other way round), at least their rims plus 5 cm
 apart; the material settles in the source for 1 s with the arm held at home.  One front RGB-D
-camera (640x480 by default), calibrated once (kept in the lfd cache) as a user would (`calibration`); the
-observation carries that estimate, never the simulator's camera.  Control: `control_hz` (default 30, a 30 fps demo's frame rate) as
-the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
+camera (640x480 by default), calibrated once (kept in the lfd cache) as a user would
+(`calibration`); the observation carries that estimate, never the simulator's camera.
+`depth_noise` gives its depth a sensor's noise ("default" or a YAML of
+lfd.sim.depth_noise.DepthNoise; None: perfect depth).  Control: `control_hz` (default 30, a 30 fps
+demo's frame rate) as the nearest whole number of 2 ms physics steps (30 Hz: 17 steps, 34 ms).
 
 The grasp holds by contact and friction alone: nothing attaches the source to the hand (the
 model's one equality is the hand's own finger coupling).  The gripper squeezes with GRIP_FORCE (30 N a finger, within
@@ -36,8 +38,6 @@ SETTLE_S = 1.0                               # material settles in the source be
 GRIP_FORCE = 60.0                            # N on the gripper tendon when closed (30 N a finger)
 GRIP_KV = 600.0                              # N s/m: free closing at ~0.1 m/s, Franka's own speed
 CAMERA = "front"
-NATIVE = (640, 480)                          # the front camera's sensor; observations may be binned below it
-HANDEYE_VIEWS = 48                           # robot poses of the hand-eye calibration (2.5 mm, 0.2 deg here)
 
 
 def placement(rng: np.random.Generator, source: str, target: str, far: bool) -> tuple[tuple, tuple]:
@@ -57,14 +57,12 @@ def placement(rng: np.random.Generator, source: str, target: str, far: bool) -> 
 
 @functools.cache
 def calibration(seed: int = 0):
-    """The front camera calibrated as a user would, at the sensor's native NATIVE resolution
-    (checkerboard intrinsics, then hand-eye with the Panda holding a board turned to face the
-    camera: lfd.sim.calibration.calibrate_cached), once per seed.  At 320 x 240 the hand-eye
-    board is ~40 px wide and most of its views are ambiguous for PnP (two poses, equal error)."""
-    from lfd.sim.calibration import calibrate_cached
+    """The front camera (the default CameraConfig's pose) calibrated as a user would at the sensor's
+    native resolution (lfd.sim.calibration.calibrate_sensor), once per seed."""
+    from lfd.sim.calibration import SENSOR, calibrate_sensor
     from lfd.sim.camera import CameraConfig
 
-    return calibrate_cached(CameraConfig(width=NATIVE[0], height=NATIVE[1]), seed=seed, n_handeye=HANDEYE_VIEWS)
+    return calibrate_sensor(CameraConfig(width=SENSOR[0], height=SENSOR[1]), seed=seed)
 
 
 class PourEnv(PandaEnv):
@@ -73,8 +71,9 @@ class PourEnv(PandaEnv):
     def __init__(self, source: str = "cup_small", target: str = "cup_large", material: str = "beads",
                  n_material: int | None = None, layout: str = "far", width: int = 640, height: int = 480,
                  control_hz: float = 30.0, max_episode_steps: int = 600, camera_every: int = 1,
-                 calib_seed: int = 0, render_mode: str | None = "rgb_array") -> None:
+                 calib_seed: int = 0, depth_noise: str | None = None, render_mode: str | None = "rgb_array") -> None:
         from lfd.sim.containers import container_spec, material_spec
+        from lfd.sim.depth_noise import load_depth_noise
 
         container_spec(source), container_spec(target), material_spec(material)   # unknown names fail here
         if layout not in ("far", "near"):
@@ -84,6 +83,7 @@ class PourEnv(PandaEnv):
         self.source, self.target, self.material, self.layout = source, target, material, layout
         self.control_hz, self.calib_seed = float(control_hz), int(calib_seed)
         self.n_material = int(n_material or LIVE_COUNTS[material])
+        self.depth_noise = load_depth_noise(depth_noise)
         super().__init__(cameras={CAMERA: (int(width), int(height))},
                          substeps=max(1, int(round(1.0 / (control_hz * self.timestep)))),
                          max_episode_steps=max_episode_steps, camera_every=camera_every, depth=True,
@@ -132,13 +132,17 @@ class PourEnv(PandaEnv):
 
     def _render(self) -> dict:
         r, cam = self._renderer, self._camera_cfg
-        depth = r.depth(self._data)
-        depth = np.where(depth <= cam.depth_max, depth, 0.0).astype(np.float32)
-        return {S.PIXELS: {CAMERA: r.rgb(self._data)}, S.DEPTH: {CAMERA: depth}}
+        rgb, depth = r.rgb(self._data), r.depth(self._data)
+        depth = np.where(depth <= cam.depth_max, depth, 0.0)
+        rng = np.random.default_rng([self.scene_seed, self._k])          # the sensor's noise of this frame
+        depth = self.depth_noise.apply(depth, rgb, float(cam.K[0, 0]), rng)
+        return {S.PIXELS: {CAMERA: rgb}, S.DEPTH: {CAMERA: depth}}
 
     def _calibration(self) -> dict:
+        from lfd.sim.calibration import SENSOR
+
         (w, h), = self.cameras.values()
-        c = calibration(self.calib_seed).at_resolution(NATIVE, (w, h))
+        c = calibration(self.calib_seed).at_resolution(SENSOR, (w, h))
         return {CAMERA: S.calibration_arrays(c.K, c.dist, c.world_from_camera, c.base_from_camera)}
 
     def _after_step(self, action: np.ndarray) -> None:

@@ -165,24 +165,26 @@ def own_page(result: dict) -> str:
     f = lambda d, k=1.0: f"{k * d['mean']:.2f} ± {k * d['std']:.2f}" if d.get("n") else "-"  # noqa: E731
     rows = [[r["seed"], r["success"], r["reason"], r.get("grasp", "-"), f"{r['poured_fraction']:.2f}", f"{r['spillage']:.2f}",
              "-" if r["dtw_m"] is None else f"{1000 * r['dtw_m']:.0f}"] for r in result["trials"]]
-    return "\n".join([f"Dataset `{result['dataset']}`; {s['trials']} trials; success (at least {100 * M.SUCCESS_SHARE:.0f}% "
+    noise = f" (live depth: sensor noise `{result['depth_noise']}`)" if result.get("depth_noise") else ""
+    return "\n".join([f"Dataset `{result['dataset']}`{noise}; {s['trials']} trials; success (at least {100 * M.SUCCESS_SHARE:.0f}% "
                       f"of the pieces in the target) **{100 * s['success_rate']:.0f}%**, clean {100 * s['clean_rate']:.0f}%; "
                       f"poured {f(s['poured_fraction'])}, spillage {f(s['spillage'])}, DTW {f(s['dtw_m'], 1000)} mm.", "",
                       *md_table(["seed", "success", "reason", "grasp", "poured", "spilled", "DTW (mm)"], rows)])
 
 
 def evaluate_pour(dataset_root, trials: int = 1, seed: int = 0, rerun_dir=None, episode: int = 0,
-                  baseline: bool = False, progress: bool = False) -> dict:
+                  baseline: bool = False, progress: bool = False, depth_noise: str | None = None) -> dict:
     """Trials with the demo's own containers and material at seeded placements (seeds seed ..
-    seed + trials - 1); per-trial rows and a summary (success rate, spillage, poured fraction, DTW)."""
+    seed + trials - 1); per-trial rows and a summary (success rate, spillage, poured fraction, DTW).
+    `depth_noise`: the live depth's sensor model (lfd.envs.pour.PourEnv; None: perfect depth)."""
     from lfd.eval.runner import run_trials
     from lfd.policies import PolicyOptions
     from lfd.policies.pour import load_demo
 
     demo = load_demo(dataset_root, episode)
-    kwargs = env_kwargs_for(demo, *demo_choice(dataset_root, episode))
+    kwargs = {**env_kwargs_for(demo, *demo_choice(dataset_root, episode)), "depth_noise": depth_noise}
     rows = [t.row() for t in run_trials("pour", "dinobot" if baseline else "replay",
                                         [Episode(seed + i) for i in range(trials)],
                                         PolicyOptions(datasets=(Path(dataset_root),), episode=episode),
                                         env_kwargs=kwargs, rerun_dir=rerun_dir, progress=progress)]
-    return {"dataset": str(dataset_root), "trials": rows, "summary": summary(rows)}
+    return {"dataset": str(dataset_root), "depth_noise": depth_noise, "trials": rows, "summary": summary(rows)}

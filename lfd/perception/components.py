@@ -119,19 +119,21 @@ def _merge(a: Component, b: Component) -> Component:
     return Component(a.area + b.area, (x0, y0, x1 - x0, y1 - y0), m)
 
 
-def _is_inside_of(a: Component, b: Component, za: float, zb: float, margin: float = 0.1) -> bool:
+def _is_inside_of(a: Component, b: Component, za: float, zb: float, margin: float = 0.1, gap: int = 0) -> bool:
     """Whether b can be a's inside seen over its rim: farther, and within a's width (x range
-    grown by `margin` of it); a different object behind a's outline reaches past it."""
+    grown by `margin` of it and by `gap` px, the depth a sensor loses at a's silhouette); a
+    different object behind a's outline reaches past it."""
     ax, _, aw, _ = a.bbox
     bx, _, bw, _ = b.bbox
-    return zb > za and bx >= ax - margin * aw and bx + bw <= ax + aw + margin * aw
+    grow = margin * aw + gap
+    return zb > za and bx >= ax - grow and bx + bw <= ax + aw + grow
 
 
 def merge_same_color(comps: list[Component], rgb: np.ndarray, max_distance: float,
-                     depth: np.ndarray | None = None, gap: int = 3) -> list[Component]:
+                     depth: np.ndarray | None = None, gap: int = 6) -> list[Component]:
     """Merge a component into another when they touch (within `gap` px: a depth cut removes a
-    pixel on each side of the jump), share a colour (Lab chroma within `max_distance`) and it
-    can be that one's inside (`_is_inside_of`): the inside of a bowl, cut from its outside by
+    pixel on each side of the jump, and a depth sensor loses a few more at a rim), share a
+    colour (Lab chroma within `max_distance`) and it can be that one's inside (`_is_inside_of`): the inside of a bowl, cut from its outside by
     the rim's depth jump, rejoins it, while a mug in front of a white telephone, or a cup in
     front of a bowl, stays apart."""
     comps = list(comps)
@@ -144,7 +146,7 @@ def merge_same_color(comps: list[Component], rgb: np.ndarray, max_distance: floa
         merged = False
         for i in range(len(comps)):
             for j in range(len(comps)):
-                if i == j or not _is_inside_of(comps[i], comps[j], z[i], z[j]):
+                if i == j or not _is_inside_of(comps[i], comps[j], z[i], z[j], gap=gap):
                     continue
                 if np.linalg.norm(chroma[i] - chroma[j]) <= max_distance and _touch(comps[i], comps[j], gap):
                     wi, wj = comps[i].area, comps[j].area

@@ -287,3 +287,21 @@ def calibrate_cached(camera: CameraConfig, seed: int = 0, n_intrinsic: int = 15,
     c = calibrate(camera, seed, n_intrinsic, n_handeye)
     atomic_write(path, json.dumps(c.to_json()))
     return c
+
+
+SENSOR = (640, 480)          # an RGB-D sensor's native resolution: streams of the same aspect are binned from it
+HANDEYE_VIEWS = 48           # robot poses of the hand-eye calibration (2.5 mm, 0.2 deg here)
+
+
+def calibrate_sensor(camera: CameraConfig, seed: int = 0) -> CameraCalibration:
+    """`camera` calibrated as a user would, at the sensor's native SENSOR resolution (the hand-eye
+    needs the pixels: at 320 x 240 it is several mm worse) with HANDEYE_VIEWS views, then given at
+    the camera's own resolution (`at_resolution`); kept in the lfd cache.  A stream of another aspect
+    comes from a sensor SENSOR[0] wide of that aspect."""
+    from dataclasses import replace
+
+    size = (int(camera.width), int(camera.height))
+    s = max(1.0, SENSOR[0] / size[0])            # a smaller stream is binned from a sensor >= SENSOR wide
+    native = (round(size[0] * s), round(size[1] * s))
+    c = calibrate_cached(replace(camera, width=native[0], height=native[1], fps=30), seed=seed, n_handeye=HANDEYE_VIEWS)
+    return c.at_resolution(native, size)

@@ -101,8 +101,11 @@ def prepare_demo(scene: str, seed: int, **choices):
 
 def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration: float | None = None,
                 source: str | None = None, target: str | None = None, material: str | None = None,
-                n_material: int | None = None, camera=None, progress: bool = False) -> dict:
-    """Record one demo folder; returns a summary (frames, counts, paths)."""
+                n_material: int | None = None, camera=None, depth_noise=None, progress: bool = False) -> dict:
+    """Record one demo folder; returns a summary (frames, counts, paths).  `depth_noise`: the depth
+    sensor's model (lfd.sim.depth_noise.DepthNoise; None: perfect depth), seeded by `seed` and the frame."""
+    from lfd.sim.depth_noise import DepthNoise
+
     import cv2
 
     from lfd.sim.outcome import material_counts
@@ -118,9 +121,10 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
     tmp = partial_path(out)
     tmp.mkdir()
     try:
+        noise = (depth_noise or DepthNoise(enabled=False), seed)
         gt = _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress,
-                            CameraRenderer, material_counts, cv2)
-        _write_json(tmp / C.DEMO_CAMERA, cam.camera_json(C.DEFAULT_DEPTH_SCALE))
+                            CameraRenderer, material_counts, cv2, noise)
+        _write_json(tmp / C.DEMO_CAMERA, calibrated_camera_json(cam))
         meta = _meta(scene, seed, cfg, script, n_frames)
         _write_json(tmp / C.DEMO_META, meta)
         _write_json(tmp / C.DEMO_GROUNDTRUTH, gt)
@@ -134,7 +138,19 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
             "source": cfg.source, "target": cfg.target, "material": cfg.material}
 
 
-def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, Renderer, counts_fn, cv2):
+def calibrated_camera_json(cam) -> dict:
+    """camera.json as a user's calibration gives it (lfd.sim.calibration.calibrate_sensor:
+    checkerboard intrinsics, hand-eye with the Panda), never the simulator's camera."""
+    from lfd.sim.calibration import calibrate_sensor
+
+    c = calibrate_sensor(cam)
+    return {**cam.camera_json(C.DEFAULT_DEPTH_SCALE), "K": c.K.tolist(), "dist": c.dist.tolist(),
+            "world_from_camera": c.world_from_camera.tolist(),
+            "calibration": {"method": "checkerboard intrinsics + hand-eye (lfd.sim.calibration)",
+                            "rms_px": c.rms_px, "views": list(c.views)}}
+
+
+def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, Renderer, counts_fn, cv2, noise):
     from tqdm import tqdm
 
     cam = sc.config.camera
@@ -145,8 +161,11 @@ def _record_frames(tmp, model, data, sc, script, n_frames, substeps, progress, R
     body_ids = {role: model.body(role).id for role in sc.containers}
     with Renderer(model, CAMERA_NAME, cam.width, cam.height) as rend:
         def on_frame(k: int) -> None:
-            video.write(rend.rgb(data))
-            depth = _encode_depth(rend.depth(data), C.DEFAULT_DEPTH_SCALE, cam.depth_max)
+            rgb = rend.rgb(data)
+            video.write(rgb)
+            model_, seed = noise
+            depth = model_.apply(rend.depth(data), rgb, float(cam.K[0, 0]), np.random.default_rng([seed, k]))
+            depth = _encode_depth(depth, C.DEFAULT_DEPTH_SCALE, cam.depth_max)
             cv2.imwrite(str(tmp / C.DEMO_DEPTH_DIR / C.DEMO_DEPTH_PATTERN.format(k)), depth,
                         [cv2.IMWRITE_PNG_COMPRESSION, 1])
             for role, bid in body_ids.items():

@@ -129,3 +129,14 @@ def test_actions_must_be_finite():
     with pytest.raises(ValueError, match="not finite"):
         env.step(np.full(8, np.nan))
     env.close()
+
+
+def test_the_pour_envs_depth_has_the_sensors_noise():
+    """With `depth_noise`, live depth frames go through lfd.sim.depth_noise (seeded per scene and
+    frame) instead of being the simulator's perfect depth."""
+    noisy, clean = (E.make("pour", depth_noise=n, **SMALL["pour"]) for n in ("default", None))
+    d, d0 = (env.reset(seed=2)[0][S.DEPTH]["front"] for env in (noisy, clean))
+    both = (d > 0) & (d0 > 0)
+    assert 0 < np.median(np.abs(d - d0)[both]) < 0.01 and (d == 0).sum() > (d0 == 0).sum()
+    assert np.array_equal(d, noisy.reset(seed=2)[0][S.DEPTH]["front"])
+    noisy.close(), clean.close()

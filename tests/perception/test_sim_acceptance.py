@@ -5,6 +5,11 @@ radius = outer_radius, height = height.  For a bowl (a frustum) the surface fit'
 compared at its narrow end, the base, which is where outer_radius is defined; the enclosing
 cylinder is compared with the solid's own minimal enclosing radius, max(outer, rim) radius.
 Axes compare sign-free.  Medians over the frames the perception calls valid.
+
+A demo's camera.json is a calibration's estimate (lfd.sim.calibration: 2.5 mm off at the default
+distance, up to 7 mm at 1 m), so the perceived cylinders are in the estimated camera's world.  The
+bars here are perception's: its cylinders go back through the estimated camera and out through the
+true one (`in_true_world`) before they meet the ground truth; the calibration has its own bars.
 """
 
 import json
@@ -16,7 +21,7 @@ from lfd.geometry.camera import project, transform_points
 from lfd.geometry.rotations import axis_angle
 from lfd.perception.frames import read_camera
 from lfd.perception.pipeline import perceive_demo
-from tests.perception.conftest import SIM_DEMOS
+from tests.perception.conftest import SIM_DEMOS, sim_camera
 
 pytestmark = pytest.mark.slow
 
@@ -37,9 +42,19 @@ def ground_truth(demo):
     return out
 
 
+def in_true_world(tracks, demo, camera):
+    """The tracks re-expressed as seen from the true camera (see the module's docstring)."""
+    M = camera.world_from_camera @ np.linalg.inv(read_camera(demo).world_from_camera)
+    for t in tracks.tracks:
+        for c in (t.surface, t.enclosing):
+            c.center, c.axis = transform_points(M, c.center), c.axis @ M[:3, :3].T
+    return tracks
+
+
 @pytest.fixture(scope="module")
 def results(sim_demos):
-    return {name: (perceive_demo(demo), ground_truth(demo), demo) for name, demo in sim_demos.items()}
+    return {name: (in_true_world(perceive_demo(demo), demo, sim_camera(SIM_DEMOS[name][1])), ground_truth(demo), demo)
+            for name, demo in sim_demos.items()}
 
 
 def errors(track, g):

@@ -13,6 +13,8 @@ segmenter:
     max_plane_tilt_deg: 35.0   # from world up (camera -y without extrinsics)
     refit_every: 0             # 0: fit the plane once (static camera)
     seed: 0
+    table_z: null              # metres, world frame: the table's known height (a robot's table: its
+                               # base's mount) instead of RANSAC, for tops that return no depth
   color:                       # HSV boxes (OpenCV: H 0-179) per prompt; aliases expand a prompt
     ranges:
       cup: [[[0, 120, 60], [6, 255, 255]], [[170, 120, 60], [179, 255, 255]], [[100, 120, 60], [130, 255, 255]]]

@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,8 +31,13 @@ class DepthSegmentation:
     max_plane_tilt_deg: float = 35.0  # from world up (or camera -y when extrinsics are unknown)
     refit_every: int = 0             # frames between plane refits; 0 = fit once (static camera)
     seed: int = 0
+    table_z: float | None = None     # metres: the table top's height in the calibrated world frame (a
+    #   robot's own table: its base's mount); set, it is the plane, no RANSAC (a glossy or dark top
+    #   that returns no depth); needs the camera's extrinsics
 
     def __post_init__(self) -> None:
+        if self.table_z is not None and not math.isfinite(self.table_z):
+            raise ValueError(f"depth.table_z={self.table_z!r} must be a finite height in metres")
         if not 0 <= self.min_height < self.max_height:
             raise ValueError(f"depth: need 0 <= min_height < max_height, got {self.min_height}, {self.max_height}")
         _positive("depth.ransac_threshold", self.ransac_threshold)

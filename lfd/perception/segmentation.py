@@ -53,13 +53,27 @@ class Segmenter(Protocol):
 SEGMENTERS: Registry[type] = Registry("segmenter")
 
 
+def known_table_plane(camera: Camera, table_z: float) -> Plane:
+    """The plane z = `table_z` of the calibrated world, in the camera frame, normal up: for a table
+    whose top returns no depth (glossy, dark), when its height is known (a robot's own table)."""
+    if camera.world_from_camera is None:
+        raise ValueError("table_z needs the camera's extrinsics (world_from_camera in camera.json)")
+    T = np.asarray(camera.world_from_camera, np.float64)
+    n = T[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    p = T[:3, :3].T @ (np.array([0.0, 0.0, float(table_z)]) - T[:3, 3])   # a point of the plane, camera frame
+    return Plane(n, float(-n @ p))
+
+
 def fit_table_plane(depth: np.ndarray, camera: Camera, cfg) -> Plane:
-    """RANSAC plane of the supporting surface, normal pointing up (towards the camera side).
+    """RANSAC plane of the supporting surface, normal pointing up (towards the camera side); the
+    known plane (`known_table_plane`) where the config gives the table's height.
 
     Among near-horizontal planes (within `max_plane_tilt_deg` of world up, or of camera -y when
     the extrinsics are unknown) the largest wins; a second large one above it (a table over a
     floor) wins over it, since objects stand on the highest support.
     """
+    if getattr(cfg, "table_z", None) is not None:
+        return known_table_plane(camera, cfg.table_z)
     ok = valid_depth(depth, 0.05, camera.depth_max)
     v, u = np.nonzero(ok)
     if len(v) < 3:

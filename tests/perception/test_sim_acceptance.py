@@ -160,3 +160,38 @@ def test_same_demo_same_tracks(sim_demos):
         assert np.array_equal(ta.valid, tb.valid)
         np.testing.assert_array_equal(ta.surface.center, tb.surface.center)
         np.testing.assert_array_equal(ta.enclosing.radius, tb.enclosing.radius)
+
+
+def test_a_table_that_returns_no_depth_is_the_known_plane(sim_demos, tmp_path):
+    """A glossy or dark table top gives a depth sensor nothing: RANSAC then has no table (or takes
+    another surface); with the table's known height (`segmenter.depth.table_z`, a robot's own
+    table) both containers are still found, upright, in >= 95% of the frames."""
+    import dataclasses
+    import shutil
+
+    import cv2
+
+    from lfd.perception.config import PerceptionConfig
+    from lfd.sim.scenes.base import TABLE_HEIGHT
+
+    demo = tmp_path / "no_table"
+    shutil.copytree(sim_demos["seed3"], demo)
+    true = sim_camera(SIM_DEMOS["seed3"][1])
+    scale = json.loads((demo / "camera.json").read_text())["depth_scale"]
+    for png in sorted((demo / "depth").glob("*.png")):
+        raw = cv2.imread(str(png), cv2.IMREAD_UNCHANGED)
+        v, u = np.nonzero(raw > 0)
+        z = raw[v, u] * scale
+        pts = np.stack([(u - true.K[0, 2]) * z / true.K[0, 0], (v - true.K[1, 2]) * z / true.K[1, 1], z], 1)
+        height = transform_points(true.world_from_camera, pts)[:, 2] - TABLE_HEIGHT
+        raw[v[height < 0.004], u[height < 0.004]] = 0                      # the table top returns nothing
+        cv2.imwrite(str(png), raw)
+    cfg = PerceptionConfig()
+    known = dataclasses.replace(cfg, segmenter=dataclasses.replace(
+        cfg.segmenter, depth=dataclasses.replace(cfg.segmenter.depth, table_z=TABLE_HEIGHT)))
+    tracks = perceive_demo(demo, known)
+    assert {t.role for t in tracks.tracks} == {"source", "target"}
+    for t in tracks.tracks:
+        assert t.valid.mean() >= 0.95, (t.role, t.valid.mean(), set(t.reason))
+    target = tracks.by_role("target")
+    assert np.median(np.degrees(axis_angle(target.surface.axis[target.valid], np.array([0.0, 0.0, 1.0])))) < 3

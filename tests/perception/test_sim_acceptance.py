@@ -195,3 +195,22 @@ def test_a_table_that_returns_no_depth_is_the_known_plane(sim_demos, tmp_path):
         assert t.valid.mean() >= 0.95, (t.role, t.valid.mean(), set(t.reason))
     target = tracks.by_role("target")
     assert np.median(np.degrees(axis_angle(target.surface.axis[target.valid], np.array([0.0, 0.0, 1.0])))) < 3
+
+
+def test_the_held_and_tilted_source_is_seen_within_a_cm_and_5_degrees(results):
+    """Issue #18's bar for containers in the hand: in the frames where the source is in the air
+    (lifted off the table) and tilted 0-120 deg, its centre within 1 cm and its axis within 5 deg
+    in >= 90% of them (a frame the perception calls invalid counts as a miss)."""
+    from lfd.sim.scenes.base import TABLE_HEIGHT
+
+    hits, n = 0, 0
+    for name, (tracks, gt, _) in results.items():
+        t, g = tracks.by_role("source"), gt["source"]
+        tilt = np.degrees(np.arccos(np.clip(g["axis"][:, 2], -1, 1)))
+        held = (g["base"][:, 2] > TABLE_HEIGHT + 0.01) & (tilt <= 120)
+        centre = np.linalg.norm(t.surface.center - g["center"], axis=1)
+        axis = np.degrees(axis_angle(t.surface.axis, g["axis"]))
+        ok = t.valid & (centre <= 0.01) & (axis <= 5.0)
+        print(f"{name}: {ok[held].sum()} of {held.sum()} held frames within 1 cm and 5 deg")
+        hits, n = hits + int(ok[held].sum()), n + int(held.sum())
+    assert n >= 50 and hits / n >= 0.9, (hits, n)

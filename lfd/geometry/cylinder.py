@@ -487,10 +487,10 @@ def _initial_line(XT, NT, a, min_scale):
     return q, _radius_mode(_radial_T(XT, q, a)[1], min_scale)
 
 
-def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None):
+def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None, keep=None):
     """IRLS Gauss-Newton from an initial axis (or `start` = (q, a, r)): each iteration
-    re-weights (Tukey, MAD scale, normal gate) and takes one Gauss-Newton step, halved while it
-    raises the weighted cost.  Returns (q, a, r, k, inlier mask, final scale)."""
+    re-weights (Tukey, MAD scale, normal gate, the `keep` mask) and takes one Gauss-Newton step,
+    halved while it raises the weighted cost.  Returns (q, a, r, k, inlier mask, final scale)."""
     if start is None:
         q, r = _initial_line(XT, NT, a, min_scale)
     else:
@@ -505,6 +505,8 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None)
         wts = _tukey(e, scale)
         if NT is not None:   # a wall point's normal faces away from the axis; inner walls face in
             wts = np.where((NT * vhat).sum(0) >= cos_gate, wts, 0.0)
+        if keep is not None:
+            wts = np.where(keep, wts, 0.0)
         if np.count_nonzero(wts) < MIN_POINTS:
             raise DegeneratePointsError("too few points agree on one cylinder surface")
         cost = float(wts @ (e * e))
@@ -519,6 +521,68 @@ def _surface_from(XT, NT, a, min_scale, cos_gate, iterations, taper, start=None)
         if np.abs(step).max() < 1e-1 * min_scale:   # well below the noise floor
             break
     return q, a, r, k, wts > 0, scale
+
+
+def _slice_circle(xy: np.ndarray, min_scale: float = 5e-4) -> tuple[np.ndarray, float, float, float]:
+    """Robust circle through 2D points (algebraic fit, Tukey re-weighted): centre, radius, weight,
+    the residuals' robust scale (the depth's noise)."""
+    w = np.ones(len(xy))
+    c, r, scale = xy.mean(0), 0.0, min_scale
+    for _ in range(5):
+        A = np.c_[2 * xy, np.ones(len(xy))]
+        sol = np.linalg.lstsq(A * w[:, None], (xy * xy).sum(1) * w, rcond=None)[0]
+        c, r = sol[:2], float(np.sqrt(max(sol[2] + sol[:2] @ sol[:2], 1e-12)))
+        e = np.linalg.norm(xy - c, axis=1) - r
+        scale = max(1.4826 * float(np.median(np.abs(e))), min_scale)
+        w = _tukey(e, scale)
+    return c, r, float(w.sum()), scale
+
+
+def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, min_slice: int = 30,
+                        rounds: int = 4):
+    """For a wall whose radius steps along the axis (a bottle's shoulder and neck): the axis as the
+    line through the centres of circles fitted to slices of `thick` metres (every slice of a solid
+    of revolution is centred on it, whatever its radius), and the points of the body, the heaviest
+    run of slices of one radius, at one end, the others narrower.  None when the slices' radii follow one line within the tolerance
+    (three of the slices' noise scales, at least `min_tol`): a cylinder or a frustum, whose wall
+    fit stands."""
+    for _ in range(rounds):
+        e1 = _unit(np.cross(a, [1.0, 0, 0]) if abs(a[0]) < 0.9 else np.cross(a, [0, 1.0, 0]))
+        e2 = np.cross(a, e1)
+        R = XT - q[:, None]
+        h = a @ R
+        b = np.floor((h - h.min()) / thick).astype(np.int64)
+        rows = []
+        for j in np.unique(b):
+            m = b == j
+            if m.sum() >= min_slice:
+                c, r, w, sc = _slice_circle(np.c_[e1 @ R[:, m], e2 @ R[:, m]])
+                rows.append((j, q + (h.min() + (j + 0.5) * thick) * a + c[0] * e1 + c[1] * e2, r, w, sc))
+        if len(rows) < 4:
+            return None
+        C, W = np.array([x[1] for x in rows]), np.array([x[3] for x in rows])
+        mid = (C * W[:, None]).sum(0) / W.sum()
+        a2 = np.linalg.svd((C - mid) * np.sqrt(W)[:, None], full_matrices=False)[2][0]
+        q, a = mid, (a2 if a2 @ a > 0 else -a2)
+    hs, rs = np.array([x[0] for x in rows], float), np.array([x[2] for x in rows])
+    tol = max(2.0 * float(np.median([x[4] for x in rows])), min_tol)
+    line = np.polyval(np.polyfit(hs, rs, 1, w=np.sqrt(W)), hs)
+    if np.abs(rs - line).max() <= tol:
+        return None
+    runs, cur = [], [0]                # consecutive slices within tol of their run's first radius
+    for i in range(1, len(rows)):
+        if rows[i][0] == rows[cur[-1]][0] + 1 and abs(rs[i] - np.median(rs[cur])) <= tol:
+            cur.append(i)
+        else:
+            runs.append(cur)
+            cur = [i]
+    runs.append(cur)
+    best = max(runs, key=lambda run: W[run].sum())
+    rest = [i for i in range(len(rows)) if i not in best]
+    at_an_end = best[0] == 0 or best[-1] == len(rows) - 1
+    if len(best) < 2 or not rest or not at_an_end or np.median(rs[rest]) > np.median(rs[best]) - tol:
+        return None                    # not a body narrowing to a neck (a handle widens a mug's middle)
+    return q, a, np.isin(b, [rows[i][0] for i in best])
 
 
 def fit_surface_cylinder(points: np.ndarray, normals: np.ndarray | None = None,
@@ -561,9 +625,16 @@ def fit_surface_cylinder(points: np.ndarray, normals: np.ndarray | None = None,
             _, d, h = _radial_T(XT, f[0], f[1])
             return float(np.sum(1.0 - _tukey(d - f[2] - f[3] * h, scale)))
         fits.sort(key=robust_cost)
-    q, a, r, k, inl, _ = fits[0]
+    q, a, r, k, inl, scale = fits[0]
     if taper and abs(k) < min_taper:   # no real slope: refit as a straight cylinder from here
-        q, a, r, k, inl, _ = _surface_from(XT, NT, a, min_scale, cos_gate, iterations, False, (q, a, r))
+        q, a, r, k, inl, scale = _surface_from(XT, NT, a, min_scale, cos_gate, iterations, False, (q, a, r))
+    body = _body_of_revolution(XT, q, a)
+    if body is not None:               # a neck or shoulder: the body's wall, on the slices' axis
+        try:
+            q, a, r, k, inl, _ = _surface_from(XT, NT, body[1], min_scale, cos_gate, iterations, bool(k),
+                                               (body[0], body[1], r), body[2])
+        except DegeneratePointsError:
+            pass
     extent = float(np.ptp(vt[0] @ XT))
     if not (0 < r < max_radius) or r > 50 * extent or abs(k) > 2.0:
         raise DegeneratePointsError(f"surface fit radius {r:.3g} is implausible (no curvature?)")

@@ -15,9 +15,10 @@ What it does to a depth map (metres, 0 = no depth), in this order:
 - random speckle holes (`speckle_drop`) and the sensor's range (`min_range_m`, `max_range_m`).
 The parameters are a config (configs/depth_noise.yaml), so a user can match their own sensor.
 
-Opt-in for now (`lfd sim record-demo --depth-noise default`, the pour env's `depth_noise=`): with
-these defaults lfd's container perception still loses accuracy on some containers (a bottle's axis
-8.7 deg off where perfect depth gives 0.3 deg: the noise lets its neck into the wall fit).
+Opt-in (`lfd sim record-demo --depth-noise default`, the pour env's `depth_noise=`, `lfd eval pour
+--suite own --depth-noise default`); the committed results without it were measured on perfect depth.
+With it, a source held and tilted in the five sim test demos is seen within 1 cm and 5 deg in 147
+of 163 frames (perfect depth: 156).
 """
 
 from __future__ import annotations

@@ -543,9 +543,10 @@ def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, m
     """For a wall whose radius steps along the axis (a bottle's shoulder and neck): the axis as the
     line through the centres of circles fitted to slices of `thick` metres (every slice of a solid
     of revolution is centred on it, whatever its radius), and the points of the body, the heaviest
-    run of slices of one radius, at one end, the others narrower.  None when the slices' radii follow one line within the tolerance
-    (three of the slices' noise scales, at least `min_tol`): a cylinder or a frustum, whose wall
-    fit stands."""
+    run of slices of one radius, at one end, the others narrower.  None when the slices' radii
+    follow one line within the tolerance (twice the slices' noise scale, at least `min_tol`: a
+    cylinder or a frustum, whose wall fit stands) or when no such body is there (a mug's handle
+    widens its middle)."""
     for _ in range(rounds):
         e1 = _unit(np.cross(a, [1.0, 0, 0]) if abs(a[0]) < 0.9 else np.cross(a, [0, 1.0, 0]))
         e2 = np.cross(a, e1)
@@ -569,7 +570,7 @@ def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, m
     line = np.polyval(np.polyfit(hs, rs, 1, w=np.sqrt(W)), hs)
     if np.abs(rs - line).max() <= tol:
         return None
-    runs, cur = [], [0]                # consecutive slices within tol of their run's first radius
+    runs, cur = [], [0]                # consecutive slices within tol of their run's median radius
     for i in range(1, len(rows)):
         if rows[i][0] == rows[cur[-1]][0] + 1 and abs(rs[i] - np.median(rs[cur])) <= tol:
             cur.append(i)

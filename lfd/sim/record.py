@@ -104,10 +104,9 @@ def record_demo(out: str | Path, *, scene: str = "pour", seed: int = 0, duration
                 n_material: int | None = None, camera=None, depth_noise=None, progress: bool = False) -> dict:
     """Record one demo folder; returns a summary (frames, counts, paths).  `depth_noise`: the depth
     sensor's model (lfd.sim.depth_noise.DepthNoise; None: perfect depth), seeded by `seed` and the frame."""
-    from lfd.sim.depth_noise import DepthNoise
-
     import cv2
 
+    from lfd.sim.depth_noise import DepthNoise
     from lfd.sim.outcome import material_counts
     from lfd.sim.render import CameraRenderer
 

@@ -538,6 +538,24 @@ def _slice_circle(xy: np.ndarray, min_scale: float = 5e-4) -> tuple[np.ndarray, 
     return c, r, float(w.sum()), scale
 
 
+def _radius_steps(XT, q, a, min_tol: float, thick: float, min_slice: int) -> bool:
+    """Whether the median radial distance of slices along the axis departs from a line (in the
+    slice's position) by more than the slices' spread (at least `min_tol`)."""
+    _, d, h = _radial_T(XT, q, a)
+    b = np.floor((h - h.min()) / thick).astype(np.int64)
+    idx, meds, mads, ns = [], [], [], []
+    for j in np.unique(b):
+        dj = d[b == j]
+        if len(dj) >= min_slice:
+            m = float(np.median(dj))
+            idx.append(j), meds.append(m), mads.append(float(np.median(np.abs(dj - m)))), ns.append(len(dj))
+    if len(idx) < 4:
+        return False
+    x, meds = np.array(idx, float), np.array(meds)
+    line = np.polyval(np.polyfit(x, meds, 1, w=np.sqrt(ns)), x)
+    return bool(np.abs(meds - line).max() > max(1.4826 * float(np.median(mads)), min_tol))
+
+
 def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, min_slice: int = 30,
                         rounds: int = 4):
     """For a wall whose radius steps along the axis (a bottle's shoulder and neck): the axis as the
@@ -546,7 +564,10 @@ def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, m
     run of slices of one radius, at one end, the others narrower.  None when the slices' radii
     follow one line within the tolerance (twice the slices' noise scale, at least `min_tol`: a
     cylinder or a frustum, whose wall fit stands) or when no such body is there (a mug's handle
-    widens its middle)."""
+    widens its middle).  A first look at the radial distances' medians per slice about the given
+    axis spares the circle fits where the wall is one cylinder or frustum (nearly always)."""
+    if not _radius_steps(XT, q, a, min_tol, thick, min_slice):
+        return None
     for _ in range(rounds):
         e1 = _unit(np.cross(a, [1.0, 0, 0]) if abs(a[0]) < 0.9 else np.cross(a, [0, 1.0, 0]))
         e2 = np.cross(a, e1)

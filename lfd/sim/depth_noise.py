@@ -49,10 +49,6 @@ class DepthNoise:
     min_range_m: float = field(default=0.2, metadata=POS)
     max_range_m: float = field(default=3.0, metadata=POS)
 
-    def sigma_m(self, z: np.ndarray, fx: float) -> np.ndarray:
-        """The axial noise (one sigma, metres) at depth z for focal length fx (pixels)."""
-        return np.asarray(z) ** 2 * self.disparity_sigma_px / (fx * self.baseline_m)
-
     def apply(self, depth: np.ndarray, rgb: np.ndarray | None, fx: float, rng: np.random.Generator) -> np.ndarray:
         """depth (H, W) metres, 0 invalid; rgb (H, W, 3) uint8 or None; fx of this resolution."""
         z = np.asarray(depth, np.float64)
@@ -75,7 +71,7 @@ class DepthNoise:
         return out.astype(np.float32)
 
     def _edges(self, z: np.ndarray, valid: np.ndarray) -> np.ndarray:
-        """Pixels within edge_px of a depth jump (or of missing depth next to valid depth)."""
+        """Pixels within edge_px of a jump between valid depths (missing depth makes no jump)."""
         import cv2
 
         if self.edge_px == 0:

@@ -19,17 +19,21 @@ def _command(rng: np.random.Generator, name: str) -> str:
     return " ".join(w for w in (p, v, d, name, s) if w)
 
 
-def spoken_set(clf, seed: int, phrasings: int = 5, unknown: int = 10, snr=(10.0, 20.0)) -> list[dict]:
-    """The commands to synthesize: text, truth (object or None), voice, speed, pitch, snr."""
+def _voice(rng: np.random.Generator, snr) -> dict:
+    """A seeded espeak-ng voice, speed (words a minute), pitch and SNR (dB) in [snr[0], snr[1]]."""
     from lfd.speech.synth import VOICES
 
+    return {"voice": VOICES[rng.integers(len(VOICES))], "speed": int(rng.integers(130, 181)),
+            "pitch": int(rng.integers(35, 66)), "snr_db": round(float(rng.uniform(*snr)), 1)}
+
+
+def spoken_set(clf, seed: int, phrasings: int = 5, unknown: int = 10, snr=(10.0, 20.0)) -> list[dict]:
+    """The commands to synthesize: text, truth (object or None), voice, speed, pitch, snr."""
     rng = np.random.default_rng(seed)
     items = []
 
     def add(text, truth):
-        items.append({"text": text, "truth": truth, "voice": VOICES[rng.integers(len(VOICES))],
-                      "speed": int(rng.integers(130, 181)), "pitch": int(rng.integers(35, 66)),
-                      "snr_db": round(float(rng.uniform(*snr)), 1)})
+        items.append({"text": text, "truth": truth, **_voice(rng, snr)})
 
     for obj, (names, _) in zip(clf.objects, clf.cfg.phrases()):
         for k in range(phrasings):
@@ -103,12 +107,12 @@ class Spoken:
         from lfd.speech.listen import Listener, spoken_names
         from lfd.speech.synth import espeak
 
-        cfg = PromptClassifier.load(prompt_dir).cfg if prompt_dir is not None else None
-        if cfg is None:
+        if prompt_dir is None:
             from lfd.policies.pick import default_models
 
-            cfg = PromptClassifier.load(default_models([])["prompt"]).cfg
-        self.ear, self.seed, self.snr, self.audio = Listener(*spoken_names(cfg)), seed, snr, audio
+            prompt_dir = default_models([])["prompt"]
+        self.ear = Listener(*spoken_names(PromptClassifier.load(prompt_dir).cfg))
+        self.seed, self.snr = seed, snr
         self._recorded = None
         if audio is None:
             espeak()                                   # the tool is there before any trial runs
@@ -120,12 +124,9 @@ class Spoken:
         if self._recorded is not None:
             return dict(self._recorded)
         from lfd.envs.pick import prompt_for
-        from lfd.speech.synth import VOICES, add_noise, speak
+        from lfd.speech.synth import add_noise, speak
 
         rng = np.random.default_rng([self.seed, trial_seed])
-        text = prompt_for(target, trial_seed)
-        voice, speed, pitch = VOICES[rng.integers(len(VOICES))], int(rng.integers(130, 181)), int(rng.integers(35, 66))
-        snr = round(float(rng.uniform(*self.snr)), 1)
-        t = self.ear.transcribe(add_noise(speak(text, voice, speed, pitch), snr, rng))
-        return {"said": text, "voice": voice, "speed": speed, "pitch": pitch, "snr_db": snr,
-                "heard": t.text or "", "why": t.reason}
+        text, v = prompt_for(target, trial_seed), _voice(rng, self.snr)
+        t = self.ear.transcribe(add_noise(speak(text, v["voice"], v["speed"], v["pitch"]), v["snr_db"], rng))
+        return {"said": text, **v, "heard": t.text or "", "why": t.reason}

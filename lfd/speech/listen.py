@@ -24,7 +24,6 @@ from lfd.speech.audio import RATE, heard, read_wav
 from lfd.speech.grammar import command_grammar
 
 PAD_S = 0.5
-DECODER: dict = {}      # PocketSphinx options beyond its defaults
 DITHER = 30.0         # int16 units (about -60 dBFS): no frame of digital silence reaches the features
 
 
@@ -39,14 +38,14 @@ class Transcript:
 class Listener:
     """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected)."""
 
-    def __init__(self, objects: list[str], others: list[str] = (), **decoder) -> None:
+    def __init__(self, objects: list[str], others: list[str] = ()) -> None:
         from pocketsphinx import Decoder
 
         from lfd.speech.lexicon import lexicon
 
         self.grammar, words = command_grammar(list(objects), list(others))
         self.derived = lexicon(words)
-        self._dec = Decoder(logfn=os.devnull, **{**DECODER, **decoder})
+        self._dec = Decoder(logfn=os.devnull)
         for w, phones in self.derived.items():
             self._dec.add_word(w, phones, False)
         self._dec.add_jsgf_string("lfd", self.grammar)

@@ -177,3 +177,20 @@ def in_file(text: str) -> Path:
     if not path.is_file():
         raise argparse.ArgumentTypeError(f"{text}: no such file")
     return path
+
+
+def demo_input(text: str) -> Path:
+    """A demo folder or video: a path, or a file:// URL of one (`lfd dataset build`'s inputs; for
+    `--executor ray` a path every node sees).  Other URL schemes are refused with the fix."""
+    from urllib.parse import unquote, urlparse
+
+    if "://" not in text:
+        return Path(text)
+    url = urlparse(text)
+    if url.scheme != "file":
+        raise argparse.ArgumentTypeError(f"{text}: only file:// URLs are read (a path every node sees); "
+                                         "download it first and pass the path")
+    if url.netloc not in ("", "localhost"):
+        raise argparse.ArgumentTypeError(f"{text}: a file:// URL names no host (file:///path); mount that "
+                                         "machine's folder and pass its path")
+    return Path(unquote(url.path))

@@ -2,6 +2,7 @@
 
     lfd dataset build demos/s0 demos/s1 --out datasets/pour --repo-id lfd/pour --workers 2
     lfd dataset build clip.mp4 --out datasets/hand --repo-id lfd/hand --task "open the hand"
+    lfd dataset build /shared/demos/* --out datasets/pour --repo-id lfd/pour --executor ray --address auto
     lfd dataset rollouts --task pour --from-dataset datasets/pour --policy replay --episodes 100 --seed 0 \
         --env-state --only-successful --out datasets/pour_rollouts
     lfd dataset info datasets/pour
@@ -15,7 +16,8 @@ import json
 from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
-from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, integer, out_dir, real, repo_id
+from lfd.errors import LfdUserError
+from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, demo_input, integer, out_dir, real, repo_id
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,13 +31,24 @@ def register(sub: argparse._SubParsersAction) -> None:
                      "(every input) and write a LeRobot v3 dataset through lerobot's LeRobotDataset, one "
                      "episode per input.  Features and alignment: lfd/datasets/features.py and "
                      "datasets/README.md.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    b.add_argument("demos", nargs="+", type=Path, help="demo folders (rgb.mp4 + depth/ + camera.json) or videos")
+    b.add_argument("demos", nargs="+", type=demo_input,
+                   help="demo folders (rgb.mp4 + depth/ + camera.json) or videos: paths or file:// URLs")
     b.add_argument("--out", required=True, type=out_dir, help="dataset root to create")
     b.add_argument("--repo-id", required=True, type=repo_id, help="dataset name, e.g. lfd/pour")
     b.add_argument("--task", default=None, help="task text; None: each demo's meta.json task")
     b.add_argument("--workers", type=integer(1, MAX_WORKERS, "each worker holds its own models"), default=1,
                    help="episodes extracted at a time, each part (containers, hands) in its own process; "
-                        "the result does not depend on it")
+                        "with --executor ray and no --address: the CPUs of the local Ray cluster; the result "
+                        "does not depend on it")
+    b.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="local: this machine's processes; ray: each shard of demos built on a Ray worker, "
+                        "merged by lerobot's aggregate_datasets (pip install 'lfd[ray]'; datasets/README.md)")
+    b.add_argument("--address", default=None,
+                   help="--executor ray: a running cluster, auto or HOST:PORT of its head; None: a local "
+                        "cluster of --workers CPUs for this command")
+    b.add_argument("--shard-size", type=integer(1, 10_000), default=None,
+                   help="--executor ray: demos per shard (one Ray task, retried as a whole); None: two shards per "
+                        "CPU of the cluster")
     b.add_argument("--resume", action="store_true", help="reuse episodes extracted by an interrupted build")
     b.add_argument("--no-hands", action="store_true", help="skip MediaPipe hand keypoints")
     b.add_argument("--hand-model", default=None,
@@ -96,8 +109,17 @@ def run_build(args) -> int:
     opts = ExtractOptions(hands=not args.no_hands, hand_model=args.hand_model,
                           hand_search_every=args.hand_search_every, max_hands=args.max_hands,
                           min_valid_share=args.min_valid_share)
-    s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
-                      resume=args.resume, opts=opts, video_codec=args.video_codec)
+    if args.executor == "ray":
+        from lfd.datasets.distributed import build_on_ray
+
+        s = build_on_ray(args.demos, args.out, args.repo_id, task=args.task, resume=args.resume, opts=opts,
+                         video_codec=args.video_codec, address=args.address, workers=args.workers,
+                         shard_size=args.shard_size)
+    elif args.address is not None or args.shard_size is not None:
+        raise LfdUserError(f"{'--address' if args.address else '--shard-size'}: only with --executor ray")
+    else:
+        s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
+                          resume=args.resume, opts=opts, video_codec=args.video_codec)
     print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames")
     for r in s["report"]:
         flag = "  FLAGGED" if r.get("flagged") else ""

@@ -47,12 +47,13 @@ ENCODER_THREADS = 1
 and x265's pools cost ~10% more here)."""
 
 
-def _plan(sources: list[Source], repo_id: str, task: str | None, opts: ExtractOptions, video_codec: str) -> dict:
-    return {"repo_id": repo_id, "task": task, "inputs": [str(s.path.resolve()) for s in sources],
+def build_plan(inputs: list[Path], repo_id: str, task: str | None, opts: ExtractOptions, video_codec: str) -> dict:
+    """What a build is of: equal plans, equal datasets (whatever the workers or the executor)."""
+    return {"repo_id": repo_id, "task": task, "inputs": [str(Path(p).resolve()) for p in inputs],
             "options": asdict(opts), "video_codec": video_codec, "format": 1}
 
 
-def _check_sources(sources: list[Source]) -> None:
+def check_sources(sources: list[Source]) -> None:
     first = sources[0]
     for s in sources[1:]:
         if s.kind != first.kind:
@@ -63,7 +64,7 @@ def _check_sources(sources: list[Source]) -> None:
                                f"({first.width}x{first.height}@{first.fps:g}); one dataset has one camera format")
 
 
-def _check_out(out: Path, plan: dict) -> bool:
+def check_out(out: Path, plan: dict) -> bool:
     """True when `out` already holds this very build."""
     if not out.exists() or (out.is_dir() and not any(out.iterdir())):
         return False
@@ -73,7 +74,7 @@ def _check_out(out: Path, plan: dict) -> bool:
     raise LfdUserError(f"{out}: already holds a different dataset (or other files); choose a new --out or delete it")
 
 
-def _cache(out: Path, plan: dict, resume: bool) -> Path:
+def build_cache(out: Path, plan: dict, resume: bool) -> Path:
     cache = out.parent / f"{out.name}.lfd-build"
     plan_file = cache / "plan.json"
     if cache.exists() and not (resume and plan_file.is_file() and json.loads(plan_file.read_text()) == plan):
@@ -141,6 +142,25 @@ class _ChunkedContainers:
         self._done.wait()
         if self._error is not None:
             raise self._error
+
+
+class _Inline:
+    """An executor that runs each call at once in this process (`build_dataset(inline=True)`:
+    a Ray shard, where the cluster runs the shards in parallel and a fork of a Ray worker, with
+    its gRPC threads, is not safe)."""
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        f = Future()
+        try:
+            f.set_result(fn(*args))
+        except BaseException as exc:   # raised again by result(), where a pool's would be
+            f.set_exception(exc)
+        return f
+
+    def shutdown(self, cancel_futures: bool = False) -> None:
+        pass
 
 
 def _mp_context():
@@ -253,7 +273,8 @@ class _Writer:
             datasets.enable_progress_bars()
 
 
-def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool):
+def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool,
+               inline: bool = False):
     """Perception runs in processes (each episode's parts in parallel, `containers` in
     `container_chunks` processes and `hands` in one; `workers` episodes at a time) while this
     process decodes the frames once more and lerobot encodes them; each episode is saved, in
@@ -264,7 +285,9 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     single = [(s, p, f) for s, p, f in todo if p != "containers"]
     pools = []
 
-    def pool(n: int, nice: int = 0) -> ProcessPoolExecutor:
+    def pool(n: int, nice: int = 0) -> ProcessPoolExecutor | _Inline:
+        if inline:
+            return _Inline()
         pools.append(ProcessPoolExecutor(max_workers=n, mp_context=_mp_context(),
                                          initializer=_lower_priority if nice else None, initargs=(nice,) if nice else ()))
         return pools[-1]
@@ -301,9 +324,10 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                   workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
-                  progress: bool = True, video_codec: str = "av1") -> dict:
+                  progress: bool = True, video_codec: str = "av1", inline: bool = False) -> dict:
     """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json.
-    `video_codec`: the RGB video's, one of `features.VIDEO_CODECS` (see there for the trade)."""
+    `video_codec`: the RGB video's, one of `features.VIDEO_CODECS` (see there for the trade);
+    `inline`: extraction in this process, before the writing (no process pools; same dataset)."""
     if not demos:
         raise LfdUserError("no inputs; pass demo folders or videos")
     if workers < 1:
@@ -312,20 +336,20 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
         raise LfdUserError(f"--video-codec {video_codec}: choose one of {', '.join(VIDEO_CODECS)}")
     out, opts = Path(out), opts or ExtractOptions()
     sources = [open_source(d) for d in demos]
-    _check_sources(sources)
-    plan = _plan(sources, repo_id, task, opts, video_codec)
-    if _check_out(out, plan):
+    check_sources(sources)
+    plan = build_plan([s.path for s in sources], repo_id, task, opts, video_codec)
+    if check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
-    cache = _cache(out, plan, resume)
+    cache = build_cache(out, plan, resume)
     tmp = partial_path(out)
-    report = _write_all(sources, cache, tmp, plan, opts, workers, progress)
+    report = _write_all(sources, cache, tmp, plan, opts, workers, progress, inline)
     write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
     summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
                "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report}
     (tmp / C.QC_FILE).write_text(json.dumps(report, indent=1) + "\n")
     (tmp / BUILD_FILE).write_text(json.dumps(summary, indent=1) + "\n")
     if out.exists():
-        out.rmdir()  # empty: checked by _check_out
+        out.rmdir()  # empty: checked by check_out
     tmp.rename(out)
     shutil.rmtree(cache, ignore_errors=True)
     return summary

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
+
+import numpy as np
 import pytest
 
+from lfd import constants as C
+from lfd.datasets.extract import ExtractOptions
 from tests.conftest import made_once, real_data
 
 
@@ -72,3 +78,38 @@ def small_demos(tmp_path_factory):
 
     root = made_once(tmp_path_factory, "small_demos", make)
     return [root / f"seed{seed}" for seed in SMALL_SEEDS]
+
+
+NO_HANDS = ExtractOptions(hands=False)
+
+
+def col(ds, key) -> np.ndarray:
+    return np.stack(np.asarray(ds.hf_dataset.with_format("numpy")[key][:]))
+
+
+def video_hashes(root) -> dict:
+    return {p.relative_to(root): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.glob("videos/**/*.mp4"))}
+
+
+def parquet_hash(root) -> str:
+    """Hash of the data columns (not file bytes: parquet embeds writer metadata)."""
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset("t/x", root=root, video_backend="pyav")
+    h = hashlib.sha256()
+    for key in (C.OBS_STATE, C.ACTION, C.OBS_HANDS, "timestamp", "frame_index", "episode_index", "index"):
+        h.update(np.ascontiguousarray(col(ds, key)).tobytes())
+    return h.hexdigest()
+
+
+@pytest.fixture(scope="session")
+def built(small_demos, tmp_path_factory):
+    """`small_demos` built by the local executor (no hands): (root, summary)."""
+    from lfd.datasets.build import build_dataset
+
+    def make(root):
+        summary = build_dataset(small_demos, root / "ds", "t/pour", opts=NO_HANDS, progress=False)
+        (root / "summary.json").write_text(json.dumps(summary, default=str))
+
+    root = made_once(tmp_path_factory, "built", make)
+    return root / "ds", json.loads((root / "summary.json").read_text())

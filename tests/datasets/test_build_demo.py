@@ -3,7 +3,6 @@ independent of the worker count, resumable after kill -9, trainable with lerobot
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import signal
@@ -18,39 +17,10 @@ from lerobot.datasets.lerobot_dataset import LeRobotDataset
 from lfd import constants as C
 from lfd.cli.main import main
 from lfd.datasets.build import build_dataset
-from lfd.datasets.extract import ExtractOptions, extract_episode
+from lfd.datasets.extract import extract_episode
 from lfd.datasets.inspect import validate_dataset
-from tests.conftest import made_once, venv_tool
-
-NO_HANDS = ExtractOptions(hands=False)
-
-
-def _col(ds, key) -> np.ndarray:
-    return np.stack(np.asarray(ds.hf_dataset.with_format("numpy")[key][:]))
-
-
-def _video_hashes(root) -> dict:
-    return {p.relative_to(root): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.glob("videos/**/*.mp4"))}
-
-
-def _parquet_hash(root) -> str:
-    """Hash of the data columns (not file bytes: parquet embeds writer metadata)."""
-    ds = LeRobotDataset("t/x", root=root, video_backend="pyav")
-    h = hashlib.sha256()
-    for key in (C.OBS_STATE, C.ACTION, C.OBS_HANDS, "timestamp", "frame_index", "episode_index", "index"):
-        h.update(np.ascontiguousarray(_col(ds, key)).tobytes())
-    return h.hexdigest()
-
-
-@pytest.fixture(scope="module")
-def built(small_demos, tmp_path_factory):
-    def make(root):
-        summary = build_dataset(small_demos, root / "ds", "t/pour", opts=NO_HANDS, progress=False)
-        (root / "summary.json").write_text(json.dumps(summary, default=str))
-
-    root = made_once(tmp_path_factory, "built", make)
-    return root / "ds", json.loads((root / "summary.json").read_text())
-
+from tests.conftest import venv_tool
+from tests.datasets.conftest import NO_HANDS, col as _col, parquet_hash as _parquet_hash, video_hashes as _video_hashes
 
 def test_loads_with_lerobot_and_matches_perception(built, small_demos):
     out, summary = built

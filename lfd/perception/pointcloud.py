@@ -64,9 +64,10 @@ def _o3d(points: np.ndarray, colors: np.ndarray | None = None):
 
 
 def fit_table(points: np.ndarray, *, distance: float = 0.01, iterations: int = 500, seed: int = 0,
-              voxel: float = 0.005) -> Plane:
+              voxel: float = 0.005, viewpoint=(0.0, 0.0, 0.0)) -> Plane:
     """The dominant plane by Open3D's RANSAC (on a `voxel` grid, for speed), refined by least
-    squares over all points within `distance` of it."""
+    squares over all points within `distance` of it; its normal points to `viewpoint` (the
+    camera: the origin for camera-frame points)."""
     import open3d as o3d
 
     o3d.utility.random.seed(seed)
@@ -77,7 +78,7 @@ def fit_table(points: np.ndarray, *, distance: float = 0.01, iterations: int = 5
     inliers = np.flatnonzero(np.abs(points @ n + d) < distance)
     centre = points[inliers].mean(axis=0)
     _, _, vt = np.linalg.svd(points[inliers] - centre, full_matrices=False)
-    n = vt[2] if vt[2] @ -centre > 0 else -vt[2]    # towards the camera (the origin)
+    n = vt[2] if vt[2] @ (np.asarray(viewpoint, float) - centre) > 0 else -vt[2]    # towards the camera
     offset = -float(n @ centre)
     rms = float(np.sqrt(np.mean((points[inliers] @ n + offset) ** 2)))
     basis = vt[:2]

@@ -82,7 +82,7 @@ def _overlap(a: np.ndarray, b: np.ndarray) -> bool:
     return True
 
 
-def _scatter(rng, pairs, size, gap: float = 0.006, tries: int = 3000) -> list[Brick] | None:
+def _scatter(rng, pairs, size, gap: float = 0.007, tries: int = 3000) -> list[Brick] | None:
     """Random sequential placement in a size[0] x size[1] box: random yaw, at least `gap` apart;
     long bricks first (they jam last otherwise).  Only neighbours within their bounding circles
     take the exact (separating-axis) test."""

@@ -20,6 +20,7 @@ SUBCOMMANDS: dict[str, str] = {
     "pick": "lfd.cli.eval_pick",
     "pour": "lfd.cli.eval_pour",
     "run": "lfd.cli.eval_run",
+    "sort": "lfd.cli.eval_sort",
     "speech": "lfd.cli.eval_speech",
 }
 

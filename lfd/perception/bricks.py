@@ -90,7 +90,7 @@ def _length_class(long: float, short: float) -> int:
 def _brick(points: np.ndarray, heights: np.ndarray, idx: np.ndarray, colour: str) -> SeenBrick | None:
     import cv2
 
-    top = heights[idx].max()
+    top = np.percentile(heights[idx], 98)       # not the max: a speckle or a mixed edge pixel is no pile
     face = idx[heights[idx] > top - 0.008]       # its top face and studs
     if len(face) < 8:
         return None

@@ -28,13 +28,16 @@ WIDTH = 0.0318               # a 2-stud side
 HEIGHT = 0.0192              # body height, studs not counted
 STUD_H, STUD_R = 0.0045, 0.0047
 LENGTHS = {2: 0.0318, 4: 0.0638, 6: 0.0958}
-COLOURS = {"red": (0.80, 0.10, 0.08), "blue": (0.08, 0.28, 0.80), "yellow": (0.95, 0.78, 0.06),
-           "green": (0.10, 0.58, 0.22)}
+COLOURS = {"red": (0.80, 0.10, 0.08), "yellow": (0.95, 0.78, 0.06), "blue": (0.08, 0.28, 0.80)}   # one bin each
 MIX = {2: 14, 4: 7, 6: 3}    # 24 bricks by length class
 LEVELS = {"uncluttered": (0.41, 0.24), "cluttered": (0.27, 0.22), "piled": (0.22, 0.19)}
 AREA_CENTRE = (0.47, 0.05)   # in front of the Panda, within its reach
 BINS = {"bin_a": (0.30, -0.40), "bin_b": (0.48, -0.40), "bin_c": (0.66, -0.40)}
+SORT_KEYS = {"colour": {"red": "bin_a", "yellow": "bin_b", "blue": "bin_c"},     # the bin of each class
+             "length": {2: "bin_a", 4: "bin_b", 6: "bin_c"}}
 BIN_HALF, BIN_WALL = (0.075, 0.075), (0.006, 0.08)   # inner half size; wall thickness, height
+FINGER_STOP_SOLREF = (0.004, 1.0)   # MuJoCo's default (0.02, 1; 0.9, 0.95) lets an empty 60 N grasp cross the
+FINGER_STOP_SOLIMP = (0.99, 0.999, 0.001)   # fingers by 5 cm, where they jam (they reopen with these)
 HEAD_CAMERA = CameraConfig(width=640, height=480, fovy_deg=43.0, position=(1.05, 0.05, 1.40),
                            lookat=(0.47, 0.05, TABLE_HEIGHT))   # a Kinect on a head across the table, looking down
 
@@ -234,6 +237,9 @@ def make_sort_scene(level: str, seed: int, n: int = 24, with_robot: bool = True,
 
         for j, q in zip(ARM_JOINTS, PANDA_HOME):
             data.qpos[model.joint(j).qposadr[0]] = q
+        for i in (1, 2):   # stiff finger stops: closed on nothing, 60 N would push the fingers 5 cm through
+            j = model.joint(f"panda/finger_joint{i}").id        # their limit and jam them there
+            model.jnt_solref[j], model.jnt_solimp[j, :3] = FINGER_STOP_SOLREF, FINGER_STOP_SOLIMP
         PandaController(model, data).command(np.asarray(PANDA_HOME), grip=1.0)
     mujoco.mj_forward(model, data)
     scene = SortScene(level, seed, bricks, model, data, camera)

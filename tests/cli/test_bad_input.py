@@ -53,6 +53,11 @@ CASES = [
     (["perceive", "--demo", "{tmp}", "--out", "{tmp}/t.json", "--config", "{deep}"], 2, "nested too deeply"),
     (["perceive", "--demo", "{tmp}", "--out", "/sys/t.json"], 2, "cannot write in /sys"),   # before any work
     # dataset
+    (["eval", "sort", "--scene", "messy"], 2, "invalid choice"),
+    (["eval", "sort", "--method", "random"], 2, "invalid choice"),
+    (["eval", "sort", "--by", "weight"], 2, "invalid choice"),
+    (["eval", "sort", "--trials", "0"], 2, "--trials"),
+    (["eval", "sort", "--bricks", "100"], 2, "at most 24"),
     (["dataset", "build", "{tmp}/none", "--out", "{tmp}/d", "--repo-id", "lfd/x"], 2, "none"),
     (["dataset", "build", "{tmp}", "--out", "{tmp}/d", "--repo-id", "../evil"], 2, "is not a dataset name"),
     (["dataset", "build", "{tmp}", "--out", "{tmp}/d", "--repo-id", "a/b/c"], 2, "use owner/name"),

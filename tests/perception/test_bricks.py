@@ -44,10 +44,11 @@ def test_cluttered_and_piled_regions_are_told_apart(tools):
 def test_colours_and_the_grey_table_apart():
     from lfd.sim.bricks import COLOURS
 
-    rgb = np.array([c for c in COLOURS.values()] + [(0.52, 0.5, 0.48), (0.95, 0.95, 0.95), (0.05, 0.05, 0.05)])
+    rgb = np.array([c for c in COLOURS.values()] + [(0.10, 0.58, 0.22), (0.52, 0.5, 0.48), (0.95, 0.95, 0.95),
+                                                    (0.05, 0.05, 0.05)])
     names = ["red", "yellow", "green", "blue"]
     got = colour_labels(rgb * 0.8)                                  # shaded
-    assert [names[k] if k >= 0 else None for k in got] == [*COLOURS, None, None, None]
+    assert [names[k] if k >= 0 else None for k in got] == [*COLOURS, "green", None, None, None]
 
 
 def test_same_frame_same_bricks(tools):

@@ -1,0 +1,53 @@
+"""`lfd eval sort`: brick sorting in clutter (seed 004, Table I) on the simulated Panda.
+
+    lfd eval sort --scene cluttered --method ours --by colour --trials 10 --seed 1000 --out eval/results/sort
+
+Each trial settles a seeded scene of 24 Duplo bricks, then the Panda sorts them into the bins of
+their colour or length, perceiving the table (Open3D, the calibrated head camera, depth noise)
+again after every action.  `--method naive` picks every brick as seen; `ours` first spreads
+cluttered regions and tumbles piled ones (lfd.eval.sort has the counts' definitions).  Writes
+OUT.md (the command, means per scene and method beside the seed's Table I) and OUT.json (every
+trial).  Scenes and methods may be lists: `--scene uncluttered cluttered piled --method ours naive`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lfd.cli.args import MAX_TRIALS, SEED, integer, out_stem
+
+LEVELS = ("uncluttered", "cluttered", "piled")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sort", help="brick sorting in clutter: spread/tumble vs naive (seed 004 Table I)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scene", nargs="+", choices=LEVELS, default=["cluttered"], help="clutter level(s)")
+    p.add_argument("--method", nargs="+", choices=("ours", "naive"), default=["ours", "naive"], help="method(s)")
+    p.add_argument("--by", nargs="+", choices=("colour", "length"), default=["colour"], help="sort key(s)")
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "~30 s a trial here; split by --seed"), default=3,
+                   help="seeded scenes per (scene, method, key); both methods get the same scenes")
+    p.add_argument("--seed", type=SEED, default=1000, help="scene i uses seed + i (default 1000)")
+    p.add_argument("--bricks", type=integer(2, 24, "the seed's scenes hold 24"), default=24, help="bricks per scene")
+    p.add_argument("--out", type=out_stem, default=Path("eval/results/sort"), help="report stem (default eval/results/sort)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import shlex
+
+    from lfd.eval.report import write_report
+    from lfd.eval.sort import markdown, run_trials
+
+    rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress)
+    cmd = shlex.join(["lfd", "eval", "sort", "--scene", *args.scene, "--method", *args.method, "--by", *args.by,
+                      "--trials", str(args.trials), "--seed", str(args.seed), "--bricks", str(args.bricks),
+                      "--out", str(args.out)])
+    md, _ = write_report(args.out, "Brick sorting in clutter (seed 004, Table I)", cmd, markdown(rows), {"rows": rows})
+    for r in rows:
+        print(f"{r['level']} {r['method']} by {r['by']} seed {r['seed']}: {r['total_failures']} failures, "
+              f"{r['sorted']}/{r['bricks']} sorted")
+    print(f"-> {md}")
+    return 0

@@ -1,0 +1,239 @@
+"""Brick-sorting trials of seed 004 (Table I): the Panda sorts the bricks of a settled scene into
+the bins of their colour or length, perceiving the table again after every action.
+
+    from lfd.eval.sort import run_trial
+    row = run_trial("cluttered", "ours", "colour", seed=1000)
+    row["failed_grasps"], row["total_failures"], row["sorted"]
+
+Methods: `naive` picks and places every brick it sees, whatever its region's state (the seed's
+baseline); `ours` picks the bricks of uncluttered regions first and otherwise spreads a cluttered
+region or tumbles a piled one (along the smaller extent, then the other axis, then a spread),
+then perceives again.  The policy sees one RGB-D frame per step from the head camera (the depth
+noise model applied) through the calibrated camera; the counts come from the simulator's truth
+(evaluation only):
+
+- failed grasp: a pick after which no brick reached a bin;
+- double grasp: a pick that put two or more bricks in the bins (same / different colour);
+- failed pickup: a brick never sorted: out of the arm's reach, or fallen off the table;
+- total failures = failed grasps + double grasps + failed pickups (the seed's sum: a double grasp
+  of one colour is harmless when sorting by colour but a failure when sorting by length);
+- sorted: bricks in the bin of their class at the end (of the scene's bricks);
+- occupancy density: bricks per m^2 of the minimal bounding box of all bricks at the start.
+Grasps hold by the fingers' contact and friction alone (no weld).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+
+from lfd.sim.bricks import BINS, SORT_KEYS
+
+MAX_ACTIONS_PER_BRICK = 3
+MAX_TRIES = 2            # failed grasps at one place before the robot gives up on that brick
+METHODS = ("ours", "naive")
+
+
+class _Trial:
+    def __init__(self, level: str, seed: int, n_bricks: int, calibration, noise) -> None:
+        from lfd.policies.arm import ArmKinematics
+        from lfd.sim.bricks import ROBOT_BASE, make_sort_scene
+        from lfd.sim.panda import PandaController
+        from lfd.sim.render import CameraRenderer
+
+        self.scene = make_sort_scene(level, seed, n_bricks)
+        self.m, self.d = self.scene.model, self.scene.data
+        self.ctl, self.arm = PandaController(self.m, self.d), ArmKinematics(ROBOT_BASE)
+        cam = self.scene.camera
+        self.renderer = CameraRenderer(self.m, "head", cam.width, cam.height)
+        self.cal, self.noise, self.seed, self.frame = calibration, noise, seed, 0
+        self.ids = {b.name: self.m.body(b.name).id for b in self.scene.bricks}
+
+    def observe(self):
+        from lfd.perception.bricks import perceive_bricks
+
+        rgb = self.renderer.rgb(self.d)
+        depth = self.noise.apply(self.renderer.depth(self.d), rgb, fx=self.scene.camera.K[0, 0],
+                                 rng=np.random.default_rng([self.seed, 11, self.frame]))
+        self.frame += 1
+        return perceive_bricks(rgb, depth, self.cal.K, self.cal.world_from_camera)
+
+    def in_bins(self) -> dict[str, str]:
+        """Truth: brick name -> the bin it lies in."""
+        from lfd.sim.bricks import BIN_HALF, TABLE_HEIGHT
+
+        out = {}
+        for name, i in self.ids.items():
+            p = self.d.xpos[i]
+            for b, (x, y) in BINS.items():
+                if abs(p[0] - x) < BIN_HALF[0] and abs(p[1] - y) < BIN_HALF[1] and p[2] < TABLE_HEIGHT + 0.1:
+                    out[name] = b
+        return out
+
+    def run(self, waypoints) -> bool:
+        from lfd.policies.sort_primitives import run_waypoints
+
+        return run_waypoints(self.arm, self.ctl, self.m, self.d, waypoints)
+
+
+def _bin_for(brick, key: str) -> str:
+    if key == "colour":
+        return SORT_KEYS["colour"].get(brick.colour, "bin_a")
+    from lfd.perception.bricks import BRICK_LENGTHS
+
+    studs = brick.studs or min(BRICK_LENGTHS, key=lambda s: abs(BRICK_LENGTHS[s] - brick.size[0]))
+    return SORT_KEYS["length"][studs]
+
+
+def _in_a_bin(xy, margin: float = 0.02) -> bool:
+    """Whether a point lies over a bin (the bins stand at known places, as in the seed)."""
+    from lfd.sim.bricks import BIN_HALF
+
+    return any(abs(xy[0] - x) < BIN_HALF[0] + margin and abs(xy[1] - y) < BIN_HALF[1] + margin for x, y in BINS.values())
+
+
+def _on_table(seen):
+    """The perceived scene without what lies in the bins (sorted bricks stay in view)."""
+    keep = [k for k, b in enumerate(seen.bricks) if not _in_a_bin(b.centre[:2])]
+    index = {k: i for i, k in enumerate(keep)}
+    seen.bricks = [seen.bricks[k] for k in keep]
+    regions = []
+    for r in seen.regions:
+        r.bricks = [index[k] for k in r.bricks if k in index]
+        if r.bricks:
+            regions.append(r)
+    seen.regions = regions
+    return seen
+
+
+def _choose(seen, method: str, skip: set) -> tuple[str, object]:
+    """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None)."""
+    key = lambda b: (round(float(b.centre[0]), 2), round(float(b.centre[1]), 2))
+    bricks = [b for b in seen.bricks if key(b) not in skip]
+    if method == "naive" or not seen.regions:
+        return ("pick", bricks[0]) if bricks else ("none", None)
+    for region in sorted(seen.regions, key=lambda r: ("uncluttered", "cluttered", "piled").index(r.state)):
+        members = [seen.bricks[k] for k in region.bricks if key(seen.bricks[k]) not in skip]
+        if region.state == "uncluttered" and members:
+            return "pick", members[0]
+        if region.state in ("cluttered", "piled") and members:
+            return ("spread" if region.state == "cluttered" else "tumble"), region
+    return ("pick", bricks[0]) if bricks else ("none", None)
+
+
+def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter) -> bool:
+    """Execute one primitive; False when the arm could not reach it."""
+    from lfd.policies.sort_primitives import pick_place, spread, tumble
+    from lfd.sim.bricks import TABLE_HEIGHT
+
+    if action == "pick":
+        return trial.run(pick_place(target, BINS[_bin_for(target, key)], TABLE_HEIGHT))
+    counts[action + "s"] += 1
+    if action == "spread":
+        return trial.run(spread(target, seen.bricks, TABLE_HEIGHT))
+    for axis in (None, "y", "x"):          # the smaller extent first, then the other axis, then a spread
+        if trial.run(tumble(target, seen.bricks, TABLE_HEIGHT, axis=axis)):
+            return True
+    return trial.run(spread(target, seen.bricks, TABLE_HEIGHT))
+
+
+def _score_pick(trial: _Trial, before: dict, counts: Counter) -> bool:
+    """Count the pick's outcome from the truth; False when it was a failed grasp."""
+    after = trial.in_bins()
+    new = [n for n in after if n not in before]
+    colours = {b.name: b.colour for b in trial.scene.bricks}
+    if not new:
+        counts["failed_grasps"] += 1
+    elif len(new) > 1:
+        counts["double_same" if len({colours[n] for n in new}) == 1 else "double_different"] += 1
+    return bool(new)
+
+
+def density(trial: _Trial) -> float:
+    import cv2
+
+    from lfd.sim.bricks import _corners
+
+    pts = np.concatenate([_corners(trial.d.xpos[trial.ids[b.name]][:2], b.yaw, b.length)
+                          for b in trial.scene.bricks]).astype(np.float32)
+    (_, _), (w, h), _ = cv2.minAreaRect(pts)
+    return len(trial.scene.bricks) / float(w * h)
+
+
+def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, calibration=None, noise=None) -> dict:
+    """One trial; returns its Table I counts (see the module's docstring)."""
+    from lfd.sim.bricks import HEAD_CAMERA, TABLE_HEIGHT
+    from lfd.sim.calibration import calibrate_sensor
+    from lfd.sim.depth_noise import load_depth_noise
+
+    trial = _Trial(level, seed, n_bricks, calibration or calibrate_sensor(HEAD_CAMERA), noise or load_depth_noise("default"))
+    counts, skip, tries, t0 = Counter(), set(), Counter(), trial.d.time
+    occupancy = density(trial)
+    for _ in range(MAX_ACTIONS_PER_BRICK * n_bricks):
+        seen = _on_table(trial.observe())
+        action, target = _choose(seen, method, skip)
+        if action == "none":
+            break
+        before = trial.in_bins()
+        reached = _act(trial, action, target, seen, key, counts)
+        if action == "pick":
+            where = (round(float(target.centre[0]), 2), round(float(target.centre[1]), 2))
+            if not reached:      # out of the arm's reach: never tried again, a failed pickup at the end
+                skip.add(where)
+                continue
+            counts["picks"] += 1
+            if not _score_pick(trial, before, counts):
+                tries[where] += 1
+                if tries[where] >= MAX_TRIES:   # given up on: a failed pickup at the end
+                    skip.add(where)
+    final = trial.in_bins()
+    truth = {b.name: b for b in trial.scene.bricks}
+    right = sum(final.get(n) == SORT_KEYS[key][b.colour if key == "colour" else b.studs] for n, b in truth.items())
+    fallen = sum(trial.d.xpos[i][2] < TABLE_HEIGHT - 0.05 for i in trial.ids.values())
+    unsorted = len(truth) - len(final)
+    row = {"level": level, "method": method, "by": key, "seed": seed, "bricks": len(truth),
+           "failed_grasps": counts["failed_grasps"], "double_same": counts["double_same"],
+           "double_different": counts["double_different"], "failed_pickups": unsorted, "fallen": int(fallen),
+           "sorted": int(right), "wrong_bin": len(final) - int(right), "picks": counts["picks"],
+           "spreads": counts["spreads"], "tumbles": counts["tumbles"], "density": round(occupancy, 1),
+           "sim_s": round(trial.d.time - t0, 2)}
+    row["total_failures"] = row["failed_grasps"] + row["double_same"] + row["double_different"] + row["failed_pickups"]
+    row["sim_s_per_brick"] = round(row["sim_s"] / max(len(final), 1), 2)
+    trial.renderer.close()
+    return row
+
+
+SEED_TABLE_I = {"uncluttered": (13, 1), "cluttered": (15, 4), "piled": (13, 2)}   # failures of 24: naive, ours
+COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups", "total_failures", "sorted",
+           "spreads", "tumbles", "density", "sim_s_per_brick")
+
+
+def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24, progress: bool = True) -> list[dict]:
+    """Every (level, method, key) over seeds seed..seed+trials-1: the same scenes for both methods."""
+    from tqdm import tqdm
+
+    from lfd.sim.bricks import HEAD_CAMERA
+    from lfd.sim.calibration import calibrate_sensor
+    from lfd.sim.depth_noise import load_depth_noise
+
+    cal, noise = calibrate_sensor(HEAD_CAMERA), load_depth_noise("default")
+    jobs = [(lv, m, k, seed + i) for lv in levels for k in keys for m in methods for i in range(trials)]
+    return [run_trial(lv, m, k, s, n_bricks, cal, noise) for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
+
+
+def markdown(rows: list[dict]) -> str:
+    """Means per (scene, key, method) beside the seed's Table I."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["level"], r["by"], r["method"]), []).append(r)
+    head = "| scene | by | method | trials | " + " | ".join(COLUMNS) + " | seed's Table I failures |"
+    lines = [head, "|" + "---|" * (len(COLUMNS) + 5)]
+    for (level, key, method), rs in groups.items():
+        means = [np.mean([r[c] for r in rs]) for c in COLUMNS]
+        paper = SEED_TABLE_I[level][METHODS.index(method) ^ 1] if level in SEED_TABLE_I else ""
+        lines.append(f"| {level} | {key} | {method} | {len(rs)} | " + " | ".join(f"{v:.1f}" for v in means)
+                     + f" | {paper} |")
+    lines += ["", "Means over the trials (failures and bricks of 24).  The seed's numbers are single PR2 runs "
+              "(naive 13 / 15 / 13, ours 1 / 4 / 2 failures)."]
+    return "\n".join(lines)

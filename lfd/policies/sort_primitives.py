@@ -1,0 +1,134 @@
+"""The manipulation primitives of seed 004 (section V.B) as TCP waypoints for the Panda, from what
+perception saw (`lfd.perception.bricks`), never from the simulator:
+
+- `pick_place(brick, bin_xy)`: top-down, the fingers closing across the brick's short side at
+  mid-height, lift, carry over the bin, release;
+- `spread(region, bricks)`: the brick with the most close neighbours, pushed with the closed
+  fingers on its centre once along X and then along Y, each towards the nearer side of the
+  region's minimal bounding box;
+- `tumble(region, bricks)`: a sweep through waypoints in front of, at and behind the region's
+  highest point, at a height that takes the top layer, along the axis of the region's smaller
+  extent around that point.
+
+    from lfd.policies.sort_primitives import pick_place, run_waypoints
+    wps = pick_place(seen.bricks[0], (0.30, -0.40), table_z)
+    run_waypoints(arm, ctl, model, data, wps)          # lfd.policies.arm.ArmKinematics, PandaController
+
+Heights are above the table (the robot base's z, as the pick's); speeds 0.25 m/s free, 0.1 m/s
+near the bricks.  A waypoint list is executed segment by segment as the pick policy does
+(straight TCP lines or joint-space free moves); a segment whose IK misses by more than IK_OK is
+not executed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfd.policies.pick import Waypoint, top_down_rot
+
+GRASP_Z = 0.011          # TCP above the table when closing on a brick on the table (19.2 mm tall)
+APPROACH_Z = 0.07
+LIFT_Z = 0.10
+RELEASE_Z = 0.16
+PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
+PUSH_M = 0.05            # push length
+TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
+PUSH_GRIP = 0.9          # fingers held nearly closed by the servo (not squeezed) while pushing
+
+
+def _steps(a, b, speed: float = 0.25) -> int:
+    return max(20, int(np.linalg.norm(np.asarray(b) - np.asarray(a)) / speed / 0.01))   # 100 Hz control
+
+
+def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
+    """Pre-grasp above the brick, descend, close across its short side, lift, carry, release."""
+    c = np.asarray(brick.centre, float)
+    close_dir = np.array([-np.sin(brick.yaw), np.cos(brick.yaw)])       # across the long axis
+    R = top_down_rot(close_dir)
+    base_z = max(0.0, c[2] - 0.0192 - table_z)     # the brick's underside: 0 on the table, else on another brick
+    above = np.array([c[0], c[1], table_z + base_z + APPROACH_Z])
+    low = np.array([c[0], c[1], table_z + base_z + GRASP_Z])
+    lift = np.array([c[0], c[1], table_z + LIFT_Z + base_z])
+    drop = np.array([bin_xy[0], bin_xy[1], table_z + RELEASE_Z])
+    Rb = top_down_rot(np.array([0.0, 1.0]))
+    start = above if start is None else np.asarray(start, float)
+    return [Waypoint(above, R, 1.0, _steps(start, above), "pre-grasp", joint_space=True),
+            Waypoint(low, R, 1.0, _steps(above, low, 0.1), "descend"),
+            Waypoint(low, R, 1.0, 15, "settle"),
+            Waypoint(low, R, 0.0, 60, "close"),
+            Waypoint(lift, R, 0.0, _steps(low, lift, 0.1), "lift"),
+            Waypoint(drop, Rb, 0.0, _steps(lift, drop), "carry", joint_space=True),
+            Waypoint(drop, Rb, 1.0, 40, "release"),
+            Waypoint(drop, Rb, 1.0, 60, "drop")]          # the fingers open slowly: wait until it has fallen
+
+
+def _box_sides(region) -> tuple[np.ndarray, np.ndarray]:
+    (cx, cy), (w, h), _ = region.box
+    return np.array([cx, cy]), np.array([w, h])
+
+
+def _push(start_xy, direction, table_z: float, length: float = PUSH_M) -> list[Waypoint]:
+    d = np.array([direction[0], direction[1]], float)
+    d /= np.linalg.norm(d)
+    R = top_down_rot(np.array([-d[1], d[0]]))    # fingers closed, their flat across the push
+    back = np.r_[start_xy - 0.03 * d, table_z + PUSH_Z]
+    end = np.r_[start_xy + length * d, table_z + PUSH_Z]
+    g = PUSH_GRIP
+    return [Waypoint(np.r_[back[:2], table_z + APPROACH_Z], R, g, 80, "push-above", joint_space=True),
+            Waypoint(back, R, g, _steps(back + [0, 0, APPROACH_Z - PUSH_Z], back, 0.1), "push-down"),
+            Waypoint(end, R, g, _steps(back, end, 0.08), "push"),
+            Waypoint(np.r_[end[:2], table_z + APPROACH_Z], R, g, 40, "push-up")]
+
+
+def spread(region, bricks, table_z: float) -> list[Waypoint]:
+    """The most-connected brick pushed along X, then along Y, towards the nearer box sides."""
+    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, -k))]
+    centre, _ = _box_sides(region)
+    xy = np.asarray(b.centre[:2], float)
+    sx = 1.0 if xy[0] >= centre[0] else -1.0        # the nearer side is the one the brick is closer to
+    sy = 1.0 if xy[1] >= centre[1] else -1.0
+    return _push(xy, (sx, 0.0), table_z) + _push(xy + [sx * PUSH_M, 0.0], (0.0, sy), table_z)
+
+
+def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Waypoint]:
+    """A sweep through the region's highest point at the height of the second layer, along the
+    axis (x or y) in which the region's bricks around that point extend less."""
+    top = max(region.bricks, key=lambda k: bricks[k].top)
+    p = np.asarray(bricks[top].centre[:2], float)
+    if axis is None:
+        near = [np.asarray(bricks[k].centre[:2]) for k in region.bricks
+                if np.linalg.norm(np.asarray(bricks[k].centre[:2]) - p) < 0.08]
+        ext = np.ptp(np.array(near), axis=0) if len(near) > 1 else np.array([0.0, 1.0])
+        axis = "x" if ext[0] <= ext[1] else "y"
+    d = np.array([1.0, 0.0]) if axis == "x" else np.array([0.0, 1.0])
+    z = table_z + 0.0192 + 0.010                # through the second layer, above the first
+    R = top_down_rot(np.array([-d[1], d[0]]))
+    a, b = np.r_[p - TUMBLE_M * d, z], np.r_[p + TUMBLE_M * d, z]
+    g = PUSH_GRIP
+    return [Waypoint(np.r_[a[:2], table_z + APPROACH_Z], R, g, 80, "tumble-above", joint_space=True),
+            Waypoint(a, R, g, _steps(a + [0, 0, APPROACH_Z], a, 0.1), "tumble-down"),
+            Waypoint(np.r_[p, z], R, g, _steps(a, b, 0.16) // 2, "tumble"),
+            Waypoint(b, R, g, _steps(a, b, 0.16) // 2, "tumble"),
+            Waypoint(np.r_[b[:2], table_z + APPROACH_Z], R, g, 40, "tumble-up")]
+
+
+def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.01) -> bool:
+    """Execute waypoints on the simulated Panda (IK on the robot's own kinematics, `arm`);
+    False when a segment cannot be reached (nothing of it is executed)."""
+    import mujoco
+
+    from lfd.policies.cvrzs_pick import joint_segment, line_segment
+
+    q = ctl.q.copy()
+    cur = ctl.tcp()
+    grip = float(data.ctrl[ctl.grip_act] / 255.0)
+    for wp in waypoints:
+        plan = joint_segment(arm, q, wp) if wp.joint_space else line_segment(arm, q, cur, wp)
+        if plan.worst > ik_ok:
+            return False
+        for qi, g in zip(plan.q, np.linspace(grip, wp.grip, len(plan.q) + 1)[1:]):
+            ctl.command(qi, g)
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+        q, cur, grip = plan.q[-1], (wp.pos, wp.rot), wp.grip
+    return True

@@ -1,0 +1,30 @@
+"""Brick-sorting trials (seed 004): one small cluttered scene per method, its Table I counts adding
+up, the same counts from the same seed; grasps hold by friction (no weld in the scene)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("open3d")
+
+
+@pytest.mark.slow
+def test_a_cluttered_trial_counts_add_up_and_repeat():
+    from lfd.eval.sort import run_trial
+
+    a = run_trial("cluttered", "ours", "colour", seed=7, n_bricks=8)
+    assert a["sorted"] + a["wrong_bin"] + a["failed_pickups"] == a["bricks"] == 8
+    assert a["total_failures"] == a["failed_grasps"] + a["double_same"] + a["double_different"] + a["failed_pickups"]
+    assert a["sorted"] >= 4 and a["spreads"] + a["tumbles"] >= 1      # it spread the cluttered region, then picked
+    assert run_trial("cluttered", "ours", "colour", seed=7, n_bricks=8) == a
+
+
+def test_the_scene_has_no_weld_or_connect_constraint():
+    import mujoco
+
+    from lfd.sim.bricks import make_sort_scene
+
+    scene = make_sort_scene("cluttered", seed=0, n=4)
+    kinds = {int(t) for t in scene.model.eq_type}
+    assert not kinds & {int(mujoco.mjtEq.mjEQ_WELD), int(mujoco.mjtEq.mjEQ_CONNECT)}   # the Panda's finger coupling only

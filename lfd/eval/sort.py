@@ -153,9 +153,9 @@ def _score_pick(trial: _Trial, before: dict, counts: Counter) -> bool:
 def density(trial: _Trial) -> float:
     import cv2
 
-    from lfd.sim.bricks import _corners
+    from lfd.sim.bricks import brick_corners
 
-    pts = np.concatenate([_corners(trial.d.xpos[trial.ids[b.name]][:2], b.yaw, b.length)
+    pts = np.concatenate([brick_corners(trial.d.xpos[trial.ids[b.name]][:2], b.yaw, b.length)
                           for b in trial.scene.bricks]).astype(np.float32)
     (_, _), (w, h), _ = cv2.minAreaRect(pts)
     return len(trial.scene.bricks) / float(w * h)

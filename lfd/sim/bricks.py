@@ -66,40 +66,30 @@ def _mix(rng: np.random.Generator, n: int) -> list[tuple[int, str]]:
     return [pairs[i] for i in order]
 
 
-def _corners(xy, yaw: float, length: float, grow: float = 0.0) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    hx, hy = length / 2 + grow, WIDTH / 2 + grow
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    return local @ np.array([[c, s], [-s, c]]) + np.asarray(xy)
+def brick_corners(xy, yaw: float, length: float, grow: float = 0.0) -> np.ndarray:
+    """(4, 2) corners of a brick's footprint at `yaw`, grown by `grow` on every side."""
+    from lfd.sim.scenes.pick import _corners
 
-
-def _overlap(a: np.ndarray, b: np.ndarray) -> bool:
-    """Separating-axis test of two convex quadrilaterals."""
-    for poly in (a, b):
-        for i in range(4):
-            edge = poly[(i + 1) % 4] - poly[i]
-            axis = np.array([-edge[1], edge[0]])
-            pa, pb = a @ axis, b @ axis
-            if pa.max() < pb.min() or pb.max() < pa.min():
-                return False
-    return True
+    return _corners(np.asarray(xy, float), (length / 2 + grow, WIDTH / 2 + grow), yaw)
 
 
 def _scatter(rng, pairs, size, gap: float = 0.007, tries: int = 3000) -> list[Brick] | None:
     """Random sequential placement in a size[0] x size[1] box: random yaw, at least `gap` apart;
     long bricks first (they jam last otherwise).  Only neighbours within their bounding circles
     take the exact (separating-axis) test."""
+    from lfd.sim.scenes.pick import rectangles_overlap
+
     placed, polys, centres, radii = [], [], [], []
     for k, (studs, colour) in enumerate(sorted(pairs, key=lambda p: -p[0])):
         radius = np.hypot(LENGTHS[studs] / 2 + gap / 2, WIDTH / 2 + gap / 2)
         for _ in range(tries):
             yaw = rng.uniform(-np.pi / 2, np.pi / 2)
-            half = np.abs(_corners((0, 0), yaw, LENGTHS[studs])).max(axis=0)
+            half = np.abs(brick_corners((0, 0), yaw, LENGTHS[studs])).max(axis=0)
             xy = rng.uniform(-np.asarray(size) / 2 + half, np.asarray(size) / 2 - half)
             near = np.flatnonzero(np.hypot(*(np.asarray(centres) - xy).T) < np.asarray(radii) + radius) \
                 if centres else []
-            poly = _corners(xy, yaw, LENGTHS[studs], gap / 2)
-            if not any(_overlap(poly, polys[i]) for i in near):
+            poly = brick_corners(xy, yaw, LENGTHS[studs], gap / 2)
+            if not any(rectangles_overlap(poly, polys[i]) for i in near):
                 break
         else:
             return None

@@ -21,9 +21,9 @@ def _density(bricks) -> float:
 
 
 def _corners(b):
-    from lfd.sim.bricks import _corners as c
+    from lfd.sim.bricks import brick_corners
 
-    return c(b.xy, b.yaw, b.length)
+    return brick_corners(b.xy, b.yaw, b.length)
 
 
 @pytest.mark.parametrize("level", list(LEVELS))

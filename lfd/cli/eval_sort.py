@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import MAX_TRIALS, SEED, integer, out_stem
+from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir, out_stem
 
 LEVELS = ("uncluttered", "cluttered", "piled")
 
@@ -30,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="seeded scenes per (scene, method, key); both methods get the same scenes")
     p.add_argument("--seed", type=SEED, default=1000, help="scene i uses seed + i (default 1000)")
     p.add_argument("--bricks", type=integer(2, 24, "the seed's scenes hold 24"), default=24, help="bricks per scene")
+    p.add_argument("--rerun-dir", type=out_dir, default=None,
+                   help="one .rrd per trial: each perception (points coloured by region state, bricks) and action")
     p.add_argument("--out", type=out_stem, default=Path("eval/results/sort"), help="report stem (default eval/results/sort)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -41,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
     from lfd.eval.report import write_report
     from lfd.eval.sort import markdown, run_trials
 
-    rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress)
+    rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress,
+                      rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir))
     cmd = shlex.join(["lfd", "eval", "sort", "--scene", *args.scene, "--method", *args.method, "--by", *args.by,
                       "--trials", str(args.trials), "--seed", str(args.seed), "--bricks", str(args.bricks),
                       "--out", str(args.out)])

@@ -25,6 +25,7 @@ Grasps hold by the fingers' contact and friction alone (no weld).
 from __future__ import annotations
 
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 
@@ -102,6 +103,8 @@ def _on_table(seen):
     for r in seen.regions:
         r.bricks = [index[k] for k in r.bricks if k in index]
         if r.bricks:
+            for k in r.bricks:
+                seen.bricks[k].region = len(regions)
             regions.append(r)
     seen.regions = regions
     return seen
@@ -150,6 +153,30 @@ def _score_pick(trial: _Trial, before: dict, counts: Counter) -> bool:
     return bool(new)
 
 
+STATE_COLOURS = {"uncluttered": (60, 200, 90), "cluttered": (240, 160, 30), "piled": (220, 50, 50)}
+
+
+def _log_step(rec, k: int, seen, action: str, target) -> None:
+    """One perception and the action it led to: the brick points coloured by their region's state,
+    each brick's top-face centre with its colour, length class and state, the primitive."""
+    if rec is None:
+        return
+    rr, r = rec.rr, rec.rec
+    r.set_time("action", sequence=k)
+    state_of = np.full(len(seen.points), "", dtype=object)
+    for reg in seen.regions:
+        for b in reg.bricks:
+            state_of[seen.bricks[b].points] = reg.state
+    colours = np.array([STATE_COLOURS.get(st, (150, 150, 150)) for st in state_of], np.uint8).reshape(-1, 3)
+    r.log("world/bricks/points", rr.Points3D(seen.points, colors=colours, radii=0.0015))
+    labels = [f"{b.colour} 2x{b.studs or '?'} {seen.regions[b.region].state if b.region >= 0 else ''}" for b in seen.bricks]
+    r.log("world/bricks/centres", rr.Points3D([b.centre for b in seen.bricks], radii=0.004, labels=labels))
+    what = action if action in ("none",) else (f"pick {target.colour} 2x{target.studs or '?'} at "
+                                               f"{np.round(target.centre[:2], 3).tolist()}" if action == "pick"
+                                               else f"{action} a {target.state} region of {len(target.bricks)} bricks")
+    r.log("action", rr.TextLog(what))
+
+
 def density(trial: _Trial) -> float:
     import cv2
 
@@ -161,8 +188,10 @@ def density(trial: _Trial) -> float:
     return len(trial.scene.bricks) / float(w * h)
 
 
-def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, calibration=None, noise=None) -> dict:
-    """One trial; returns its Table I counts (see the module's docstring)."""
+def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, calibration=None, noise=None,
+              rrd: str | None = None) -> dict:
+    """One trial; returns its Table I counts (see the module's docstring); `rrd`: a rerun recording
+    of every perception (points by region state, bricks) and action, and the counts."""
     from lfd.sim.bricks import HEAD_CAMERA, TABLE_HEIGHT
     from lfd.sim.calibration import calibrate_sensor
     from lfd.sim.depth_noise import load_depth_noise
@@ -170,9 +199,17 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
     trial = _Trial(level, seed, n_bricks, calibration or calibrate_sensor(HEAD_CAMERA), noise or load_depth_noise("default"))
     counts, skip, tries, t0 = Counter(), set(), Counter(), trial.d.time
     occupancy = density(trial)
-    for _ in range(MAX_ACTIONS_PER_BRICK * n_bricks):
+    rec = None
+    if rrd is not None:
+        from lfd.viz.recorder import TrialRecorder
+
+        rec = TrialRecorder(rrd, f"lfd-sort-{method}")
+        rec.rec.log("world/table", rec.rr.Boxes3D(centers=[[0.45, 0.0, TABLE_HEIGHT - 0.01]], half_sizes=[[0.5, 0.55, 0.01]],
+                                                  colors=[(130, 128, 122)]), static=True)
+    for k in range(MAX_ACTIONS_PER_BRICK * n_bricks):
         seen = _on_table(trial.observe())
         action, target = _choose(seen, method, skip)
+        _log_step(rec, k, seen, action, target)
         if action == "none":
             break
         before = trial.in_bins()
@@ -201,6 +238,8 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
     row["total_failures"] = row["failed_grasps"] + row["double_same"] + row["double_different"] + row["failed_pickups"]
     row["sim_s_per_brick"] = round(row["sim_s"] / max(len(final), 1), 2)
     trial.renderer.close()
+    if rec is not None:
+        rec.close(row)
     return row
 
 
@@ -209,8 +248,10 @@ COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups",
            "spreads", "tumbles", "density", "sim_s_per_brick")
 
 
-def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24, progress: bool = True) -> list[dict]:
-    """Every (level, method, key) over seeds seed..seed+trials-1: the same scenes for both methods."""
+def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24, progress: bool = True,
+               rerun_dir: str | None = None) -> list[dict]:
+    """Every (level, method, key) over seeds seed..seed+trials-1: the same scenes for both methods;
+    with `rerun_dir` one sort_<level>_<method>_<key>_<seed>.rrd per trial."""
     from tqdm import tqdm
 
     from lfd.sim.bricks import HEAD_CAMERA
@@ -219,7 +260,11 @@ def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24
 
     cal, noise = calibrate_sensor(HEAD_CAMERA), load_depth_noise("default")
     jobs = [(lv, m, k, seed + i) for lv in levels for k in keys for m in methods for i in range(trials)]
-    return [run_trial(lv, m, k, s, n_bricks, cal, noise) for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
+    def rrd(lv, m, k, s):
+        return None if rerun_dir is None else str(Path(rerun_dir) / f"sort_{lv}_{m}_{k}_{s}.rrd")
+
+    return [run_trial(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s))
+            for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
 
 
 def markdown(rows: list[dict]) -> str:

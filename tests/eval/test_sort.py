@@ -10,14 +10,19 @@ pytest.importorskip("open3d")
 
 
 @pytest.mark.slow
-def test_a_cluttered_trial_counts_add_up_and_repeat():
-    from lfd.eval.sort import run_trial
+def test_a_cluttered_trial_counts_add_up_and_repeat(tmp_path):
+    import subprocess
 
-    a = run_trial("cluttered", "ours", "colour", seed=7, n_bricks=8)
+    from lfd.eval.sort import run_trial
+    from tests.conftest import venv_tool
+
+    rrd = tmp_path / "sort.rrd"
+    a = run_trial("cluttered", "ours", "colour", seed=7, n_bricks=8, rrd=str(rrd))
     assert a["sorted"] + a["wrong_bin"] + a["failed_pickups"] == a["bricks"] == 8
     assert a["total_failures"] == a["failed_grasps"] + a["double_same"] + a["double_different"] + a["failed_pickups"]
     assert a["sorted"] >= 4 and a["spreads"] + a["tumbles"] >= 1      # it spread the cluttered region, then picked
     assert run_trial("cluttered", "ours", "colour", seed=7, n_bricks=8) == a
+    assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd)], capture_output=True).returncode == 0
 
 
 def test_the_scene_has_no_weld_or_connect_constraint():

@@ -322,6 +322,20 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
             p.shutdown(cancel_futures=True)
 
 
+def publish_build(tmp: Path, out: Path, plan: dict, sources: list[Source], report: list[dict], **extra) -> dict:
+    """lfd's metadata beside lerobot's in the finished `tmp` (calibration, quality report, the
+    build summary with `extra` keys), then `tmp` renamed to `out`; returns the summary."""
+    write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
+    summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
+               "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report, **extra}
+    (tmp / C.QC_FILE).write_text(json.dumps(report, indent=1) + "\n")
+    (tmp / BUILD_FILE).write_text(json.dumps(summary, indent=1) + "\n")
+    if out.exists():
+        out.rmdir()  # empty: checked by check_out
+    tmp.rename(out)
+    return summary
+
+
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                   workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
                   progress: bool = True, video_codec: str = "av1", inline: bool = False) -> dict:
@@ -343,13 +357,6 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     cache = build_cache(out, plan, resume)
     tmp = partial_path(out)
     report = _write_all(sources, cache, tmp, plan, opts, workers, progress, inline)
-    write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
-    summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
-               "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report}
-    (tmp / C.QC_FILE).write_text(json.dumps(report, indent=1) + "\n")
-    (tmp / BUILD_FILE).write_text(json.dumps(summary, indent=1) + "\n")
-    if out.exists():
-        out.rmdir()  # empty: checked by check_out
-    tmp.rename(out)
+    summary = publish_build(tmp, out, plan, sources, report)
     shutil.rmtree(cache, ignore_errors=True)
     return summary

@@ -40,9 +40,7 @@ import tarfile
 import tempfile
 from pathlib import Path
 
-from lfd import constants as C
-from lfd.datasets.build import BUILD_FILE, build_cache, build_plan, check_out, check_sources
-from lfd.datasets.calibration import write_dataset_calibration
+from lfd.datasets.build import BUILD_FILE, build_cache, build_plan, check_out, check_sources, publish_build
 from lfd.datasets.extract import ExtractOptions
 from lfd.errors import LfdUserError
 from lfd.fileio import partial_path
@@ -126,22 +124,21 @@ def _remove_orphans() -> None:
 
 
 def _build_shard(paths: list[str], repo_id: str, task: str | None, opts: ExtractOptions, video_codec: str):
-    """On a worker: the shard built in a temporary folder, returned as ("ok", tar bytes, summary)
-    or ("user_error", message)."""
+    """On a worker: the shard built in a temporary folder, returned as ("ok", tar bytes) or
+    ("user_error", message)."""
     from lfd.datasets.build import build_dataset
 
     _remove_orphans()
     with tempfile.TemporaryDirectory(prefix=f"lfd-shard-{os.getpid()}-") as tmp:
         root = Path(tmp) / "ds"
         try:
-            summary = build_dataset(paths, root, repo_id, task, opts=opts, progress=False,
-                                    video_codec=video_codec, inline=True)
+            build_dataset(paths, root, repo_id, task, opts=opts, progress=False, video_codec=video_codec, inline=True)
         except LfdUserError as exc:
-            return "user_error", str(exc), None
+            return "user_error", str(exc)
         buf = io.BytesIO()
         with tarfile.open(fileobj=buf, mode="w") as tar:
             tar.add(root, arcname="ds")
-        return "ok", buf.getvalue(), summary
+        return "ok", buf.getvalue()
 
 
 def _unpack(data: bytes, dest: Path) -> None:
@@ -164,7 +161,7 @@ def _run_shards(ray, shards: list[list[str]], dirs: list[Path], job: dict, retri
     from tqdm import tqdm
 
     build = ray.remote(num_cpus=1, max_retries=retries, retry_exceptions=True)(_build_shard)
-    todo = {build.remote(s, *job.values()): k for k, s in enumerate(shards) if not _shard_done(dirs[k])}
+    todo = {build.remote(s, **job): k for k, s in enumerate(shards) if not _shard_done(dirs[k])}
     import lerobot.datasets.aggregate  # noqa: F401 - the merge's import, while the workers build
 
     failed, bar = [], tqdm(total=len(shards), initial=len(shards) - len(todo), unit="shard", desc="ray",
@@ -175,9 +172,8 @@ def _run_shards(ray, shards: list[list[str]], dirs: list[Path], job: dict, retri
             failed += [f"{', '.join(shards[k])}: no result within {SHARD_TIMEOUT_S} s" for k in todo.values()]
             break
         k = todo.pop(ready[0])
-        ref = ready[0]
         try:
-            kind, payload, _summary = ray.get(ref)
+            kind, payload = ray.get(ready[0])
         except Exception as exc:   # noqa: BLE001 - any Ray or worker failure, after its retries
             kind, payload = "error", f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1][:300]}"
         if kind == "ok":
@@ -275,16 +271,8 @@ def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, pro
     for d in dirs:
         for row in json.loads((d / BUILD_FILE).read_text())["report"]:
             report.append({**row, "episode_index": len(report)})
-    write_dataset_calibration(tmp, [{C.CAMERA_NAME: s.calibration} if s.calibration else {} for s in sources])
-    summary = {"plan": plan, "episodes": len(sources), "frames": sum(s.n_frames for s in sources),
-               "flagged": [r["episode_index"] for r in report if r.get("flagged")], "report": report,
-               "executor": {"kind": "ray", "shards": len(dirs), "demos_per_shard": shards_of}}
-    (tmp / C.QC_FILE).write_text(json.dumps(report, indent=1) + "\n")
-    (tmp / BUILD_FILE).write_text(json.dumps(summary, indent=1) + "\n")
-    if out.exists():
-        out.rmdir()   # empty: checked by check_out
-    tmp.rename(out)
-    return summary
+    return publish_build(tmp, out, plan, sources, report,
+                         executor={"kind": "ray", "shards": len(dirs), "demos_per_shard": shards_of})
 
 
 def build_on_ray(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,

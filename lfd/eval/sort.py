@@ -33,7 +33,6 @@ from lfd.sim.bricks import BINS, SORT_KEYS
 
 MAX_ACTIONS_PER_BRICK = 3
 MAX_TRIES = 2            # failed grasps at one place before the robot gives up on that brick
-METHODS = ("ours", "naive")
 
 
 class _Trial:
@@ -110,14 +109,18 @@ def _on_table(seen):
     return seen
 
 
+def _place(brick) -> tuple[float, float]:
+    """Where a seen brick lies, to the cm: the key of the robot's given-up and tried places."""
+    return round(float(brick.centre[0]), 2), round(float(brick.centre[1]), 2)
+
+
 def _choose(seen, method: str, skip: set) -> tuple[str, object]:
     """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None)."""
-    key = lambda b: (round(float(b.centre[0]), 2), round(float(b.centre[1]), 2))
-    bricks = [b for b in seen.bricks if key(b) not in skip]
+    bricks = [b for b in seen.bricks if _place(b) not in skip]
     if method == "naive" or not seen.regions:
         return ("pick", bricks[0]) if bricks else ("none", None)
     for region in sorted(seen.regions, key=lambda r: ("uncluttered", "cluttered", "piled").index(r.state)):
-        members = [seen.bricks[k] for k in region.bricks if key(seen.bricks[k]) not in skip]
+        members = [seen.bricks[k] for k in region.bricks if _place(seen.bricks[k]) not in skip]
         if region.state == "uncluttered" and members:
             return "pick", members[0]
         if region.state in ("cluttered", "piled") and members:
@@ -215,7 +218,7 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
         before = trial.in_bins()
         reached = _act(trial, action, target, seen, key, counts)
         if action == "pick":
-            where = (round(float(target.centre[0]), 2), round(float(target.centre[1]), 2))
+            where = _place(target)
             if not reached:      # out of the arm's reach: never tried again, a failed pickup at the end
                 skip.add(where)
                 continue
@@ -243,7 +246,8 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
     return row
 
 
-SEED_TABLE_I = {"uncluttered": (13, 1), "cluttered": (15, 4), "piled": (13, 2)}   # failures of 24: naive, ours
+SEED_TABLE_I = {"uncluttered": {"naive": 13, "ours": 1}, "cluttered": {"naive": 15, "ours": 4},
+                "piled": {"naive": 13, "ours": 2}}   # failures of 24
 COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups", "total_failures", "sorted",
            "spreads", "tumbles", "density", "sim_s_per_brick")
 
@@ -276,7 +280,7 @@ def markdown(rows: list[dict]) -> str:
     lines = [head, "|" + "---|" * (len(COLUMNS) + 5)]
     for (level, key, method), rs in groups.items():
         means = [np.mean([r[c] for r in rs]) for c in COLUMNS]
-        paper = SEED_TABLE_I[level][METHODS.index(method) ^ 1] if level in SEED_TABLE_I else ""
+        paper = SEED_TABLE_I.get(level, {}).get(method, "")
         lines.append(f"| {level} | {key} | {method} | {len(rs)} | " + " | ".join(f"{v:.1f}" for v in means)
                      + f" | {paper} |")
     lines += ["", "Means over the trials (failures and bricks of 24).  The seed's numbers are single PR2 runs "

@@ -149,7 +149,7 @@ def _neighbours(scene: BrickScene) -> None:
 def _regions(scene: BrickScene, region_of_point: np.ndarray) -> None:
     import cv2
 
-    for k, b in enumerate(scene.bricks):
+    for b in scene.bricks:
         labels = region_of_point[b.points]
         labels = labels[labels >= 0]
         b.region = int(np.bincount(labels).argmax()) if len(labels) else -1

@@ -32,6 +32,7 @@ import numpy as np
 from lfd.sim.bricks import BINS, SORT_KEYS
 
 MAX_ACTIONS_PER_BRICK = 3
+SETTLE_S = 1.0           # the longest the robot waits after an action for the bricks to rest
 MAX_TRIES = 2            # failed grasps at one place before the robot gives up on that brick
 
 
@@ -49,6 +50,7 @@ class _Trial:
         self.renderer = CameraRenderer(self.m, "head", cam.width, cam.height)
         self.cal, self.noise, self.seed, self.frame = calibration, noise, seed, 0
         self.ids = {b.name: self.m.body(b.name).id for b in self.scene.bricks}
+        self.drops = Counter()       # the robot's own count of what it has put in each bin (its drop spot)
 
     def observe(self):
         from lfd.perception.bricks import perceive_bricks
@@ -60,21 +62,26 @@ class _Trial:
         return perceive_bricks(rgb, depth, self.cal.K, self.cal.world_from_camera)
 
     def in_bins(self) -> dict[str, str]:
-        """Truth: brick name -> the bin it lies in."""
-        from lfd.sim.bricks import BIN_HALF, TABLE_HEIGHT
+        """Truth: brick name -> the bin it lies in (inside its walls, on its floor or on other bricks
+        there, below the height of a brick held over it)."""
+        from lfd.sim.bricks import BIN_HALF, BIN_WALL, TABLE_HEIGHT
 
         out = {}
         for name, i in self.ids.items():
             p = self.d.xpos[i]
             for b, (x, y) in BINS.items():
-                if abs(p[0] - x) < BIN_HALF[0] and abs(p[1] - y) < BIN_HALF[1] and p[2] < TABLE_HEIGHT + 0.1:
+                if abs(p[0] - x) < BIN_HALF[0] and abs(p[1] - y) < BIN_HALF[1] and p[2] < TABLE_HEIGHT + BIN_WALL[1] + 0.04:
                     out[name] = b
         return out
 
     def run(self, waypoints) -> bool:
+        """Execute a primitive, then hold still until the bricks have come to rest (at most SETTLE_S)."""
         from lfd.policies.sort_primitives import run_waypoints
+        from lfd.sim.bricks import settle
 
-        return run_waypoints(self.arm, self.ctl, self.m, self.d, waypoints)
+        ok = run_waypoints(self.arm, self.ctl, self.m, self.d, waypoints)
+        settle(self.m, self.d, list(self.ids.values()), max_s=self.d.time + SETTLE_S)
+        return ok
 
 
 def _bin_for(brick, key: str) -> str:
@@ -130,11 +137,14 @@ def _choose(seen, method: str, skip: set) -> tuple[str, object]:
 
 def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter) -> bool:
     """Execute one primitive; False when the arm could not reach it."""
-    from lfd.policies.sort_primitives import pick_place, spread, tumble
+    from lfd.policies.sort_primitives import bin_spot, pick_place, spread, tumble
     from lfd.sim.bricks import TABLE_HEIGHT
 
     if action == "pick":
-        return trial.run(pick_place(target, BINS[_bin_for(target, key)], TABLE_HEIGHT))
+        b = _bin_for(target, key)
+        ok = trial.run(pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0]))
+        trial.drops[b] += ok
+        return ok
     counts[action + "s"] += 1
     if action == "spread":
         return trial.run(spread(target, seen.bricks, TABLE_HEIGHT))

@@ -22,6 +22,8 @@ not executed.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from lfd.policies.pick import Waypoint, top_down_rot
@@ -34,14 +36,22 @@ PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the br
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
 PUSH_GRIP = 0.9          # fingers held nearly closed by the servo (not squeezed) while pushing
+JOINT_SPEED = 1.0        # rad/s: the fastest joint of a free move, so the servos keep up (no sweep on arrival)
+BIN_SPOTS = ((-0.02, -0.035), (0.02, 0.035), (0.02, -0.035), (-0.02, 0.035), (0.0, 0.0))   # drop spots in a bin
 
 
 def _steps(a, b, speed: float = 0.25) -> int:
     return max(20, int(np.linalg.norm(np.asarray(b) - np.asarray(a)) / speed / 0.01))   # 100 Hz control
 
 
+def bin_spot(bin_xy, k: int) -> np.ndarray:
+    """Where the k-th brick is dropped in a bin: the spots in turn, so the bricks do not stack into a tower."""
+    return np.asarray(bin_xy, float) + BIN_SPOTS[k % len(BIN_SPOTS)]
+
+
 def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
-    """Pre-grasp above the brick, descend, close across its short side, lift, carry, release."""
+    """High above the brick, down to the pre-grasp, descend, close across its short side, lift,
+    carry, release over `bin_xy` (see `bin_spot`), wait for the fingers to open and the brick to fall."""
     c = np.asarray(brick.centre, float)
     close_dir = np.array([-np.sin(brick.yaw), np.cos(brick.yaw)])       # across the long axis
     R = top_down_rot(close_dir)
@@ -51,15 +61,19 @@ def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
     lift = np.array([c[0], c[1], table_z + LIFT_Z + base_z])
     drop = np.array([bin_xy[0], bin_xy[1], table_z + RELEASE_Z])
     Rb = top_down_rot(np.array([0.0, 1.0]))
-    start = above if start is None else np.asarray(start, float)
-    return [Waypoint(above, R, 1.0, _steps(start, above), "pre-grasp", joint_space=True),
+    high = np.array([c[0], c[1], table_z + RELEASE_Z])
+    start = high if start is None else np.asarray(start, float)
+    return [Waypoint(high, R, 1.0, _steps(start, high), "pre-grasp", joint_space=True),
+            Waypoint(above, R, 1.0, _steps(high, above), "approach"),
+            Waypoint(above, R, 1.0, 20, "hold"),
             Waypoint(low, R, 1.0, _steps(above, low, 0.1), "descend"),
             Waypoint(low, R, 1.0, 15, "settle"),
             Waypoint(low, R, 0.0, 60, "close"),
             Waypoint(lift, R, 0.0, _steps(low, lift, 0.1), "lift"),
             Waypoint(drop, Rb, 0.0, _steps(lift, drop), "carry", joint_space=True),
+            Waypoint(drop, Rb, 0.0, 30, "hold"),
             Waypoint(drop, Rb, 1.0, 40, "release"),
-            Waypoint(drop, Rb, 1.0, 60, "drop")]          # the fingers open slowly: wait until it has fallen
+            Waypoint(drop, Rb, 1.0, 80, "drop")]          # the fingers open slowly: wait until it has fallen
 
 
 def _box_sides(region) -> tuple[np.ndarray, np.ndarray]:
@@ -124,6 +138,9 @@ def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: in
     grip = float(data.ctrl[ctl.grip_act] / 255.0)
     for wp in waypoints:
         plan = joint_segment(arm, q, wp) if wp.joint_space else line_segment(arm, q, cur, wp)
+        slow = int(np.abs(plan.q[-1] - q).max() / JOINT_SPEED / 0.01)
+        if wp.joint_space and slow > wp.steps:        # re-timed so no joint turns faster than JOINT_SPEED
+            plan = joint_segment(arm, q, replace(wp, steps=slow))
         if plan.worst > ik_ok:
             return False
         for qi, g in zip(plan.q, np.linspace(grip, wp.grip, len(plan.q) + 1)[1:]):

@@ -33,19 +33,20 @@ from lfd.sim.bricks import BINS, SORT_KEYS
 
 MAX_ACTIONS_PER_BRICK = 3
 SETTLE_S = 1.0           # the longest the robot waits after an action for the bricks to rest
-MAX_TRIES = 2            # failed grasps at one place before the robot gives up on that brick
+MAX_TRIES = 2            # picks at one place before the robot gives up on a brick still seen there
+MAX_PUSHES = 3           # spreads or tumbles of one region before its bricks are picked as seen
 
 
 class _Trial:
     def __init__(self, level: str, seed: int, n_bricks: int, calibration, noise) -> None:
         from lfd.policies.arm import ArmKinematics
-        from lfd.sim.bricks import ROBOT_BASE, make_sort_scene
+        from lfd.sim.bricks import GRIP_KP, GRIP_KV, ROBOT_BASE, make_sort_scene
         from lfd.sim.panda import PandaController
         from lfd.sim.render import CameraRenderer
 
         self.scene = make_sort_scene(level, seed, n_bricks)
         self.m, self.d = self.scene.model, self.scene.data
-        self.ctl, self.arm = PandaController(self.m, self.d), ArmKinematics(ROBOT_BASE)
+        self.ctl, self.arm = PandaController(self.m, self.d, grip_kp=GRIP_KP, grip_kv=GRIP_KV), ArmKinematics(ROBOT_BASE)
         cam = self.scene.camera
         self.renderer = CameraRenderer(self.m, "head", cam.width, cam.height)
         self.cal, self.noise, self.seed, self.frame = calibration, noise, seed, 0
@@ -116,23 +117,56 @@ def _on_table(seen):
     return seen
 
 
-def _place(brick) -> tuple[float, float]:
-    """Where a seen brick lies, to the cm: the key of the robot's given-up and tried places."""
-    return round(float(brick.centre[0]), 2), round(float(brick.centre[1]), 2)
+class _Memory:
+    """The robot's own record of where it has acted, from what it saw (never the truth): picks
+    tried at a place (within TOL) and pushes (spreads, tumbles) at a region's centre."""
+
+    TOL = 0.015
+
+    def __init__(self) -> None:
+        self.places: list[list] = []        # [xy, picks, pushes]
+
+    def _at(self, xy, new: bool = False) -> list:
+        xy = np.asarray(xy[:2], float)
+        for e in self.places:
+            if np.linalg.norm(e[0] - xy) < self.TOL:
+                return e
+        if new:
+            self.places.append([xy, 0, 0])
+            return self.places[-1]
+        return [xy, 0, 0]
+
+    def picks(self, xy) -> int:
+        return self._at(xy)[1]
+
+    def pushes(self, xy) -> int:
+        return self._at(xy)[2]
+
+    def add(self, xy, picks: int = 0, pushes: int = 0) -> None:
+        e = self._at(xy, new=True)
+        e[1] += picks
+        e[2] += pushes
 
 
-def _choose(seen, method: str, skip: set) -> tuple[str, object]:
-    """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None)."""
-    bricks = [b for b in seen.bricks if _place(b) not in skip]
+def _choose(seen, method: str, memory: _Memory) -> tuple[str, object]:
+    """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None).
+    Never a brick out of the arm's reach or one tried MAX_TRIES times where it still lies; `ours`
+    spreads a cluttered region (or one holding a brick of no known length: two as one, or one
+    tilted), tumbles a piled one, and after MAX_PUSHES of them at one region picks as seen."""
+    from lfd.policies.sort_primitives import in_workspace
+
+    ok = [b for b in seen.bricks if memory.picks(b.centre) < MAX_TRIES and in_workspace(b.centre[:2])]
     if method == "naive" or not seen.regions:
-        return ("pick", bricks[0]) if bricks else ("none", None)
+        return ("pick", ok[0]) if ok else ("none", None)
     for region in sorted(seen.regions, key=lambda r: ("uncluttered", "cluttered", "piled").index(r.state)):
-        members = [seen.bricks[k] for k in region.bricks if _place(seen.bricks[k]) not in skip]
-        if region.state == "uncluttered" and members:
-            return "pick", members[0]
-        if region.state in ("cluttered", "piled") and members:
-            return ("spread" if region.state == "cluttered" else "tumble"), region
-    return ("pick", bricks[0]) if bricks else ("none", None)
+        members = [b for b in ok if b.region == seen.regions.index(region)]
+        if not members:
+            continue
+        messy = region.state != "uncluttered" or any(b.studs == 0 for b in members)
+        if not messy or memory.pushes(region.box[0]) >= MAX_PUSHES:
+            return "pick", max(members, key=lambda b: b.top) if messy else members[0]
+        return ("tumble" if region.state == "piled" else "spread"), region
+    return ("pick", ok[0]) if ok else ("none", None)
 
 
 def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter) -> bool:
@@ -210,7 +244,7 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
     from lfd.sim.depth_noise import load_depth_noise
 
     trial = _Trial(level, seed, n_bricks, calibration or calibrate_sensor(HEAD_CAMERA), noise or load_depth_noise("default"))
-    counts, skip, tries, t0 = Counter(), set(), Counter(), trial.d.time
+    counts, memory, t0 = Counter(), _Memory(), trial.d.time
     occupancy = density(trial)
     rec = None
     if rrd is not None:
@@ -221,22 +255,19 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
                                                   colors=[(130, 128, 122)]), static=True)
     for k in range(MAX_ACTIONS_PER_BRICK * n_bricks):
         seen = _on_table(trial.observe())
-        action, target = _choose(seen, method, skip)
+        action, target = _choose(seen, method, memory)
         _log_step(rec, k, seen, action, target)
         if action == "none":
             break
         before = trial.in_bins()
         reached = _act(trial, action, target, seen, key, counts)
-        if action == "pick":
-            where = _place(target)
-            if not reached:      # out of the arm's reach: never tried again, a failed pickup at the end
-                skip.add(where)
-                continue
+        if action != "pick":
+            memory.add(target.box[0], pushes=1)
+            continue
+        memory.add(target.centre, picks=1 if reached else MAX_TRIES)    # unplannable: never tried again
+        if reached:
             counts["picks"] += 1
-            if not _score_pick(trial, before, counts):
-                tries[where] += 1
-                if tries[where] >= MAX_TRIES:   # given up on: a failed pickup at the end
-                    skip.add(where)
+            _score_pick(trial, before, counts)
     final = trial.in_bins()
     truth = {b.name: b for b in trial.scene.bricks}
     right = sum(final.get(n) == SORT_KEYS[key][b.colour if key == "colour" else b.studs] for n, b in truth.items())

@@ -16,8 +16,8 @@ perception saw (`lfd.perception.bricks`), never from the simulator:
 
 Heights are above the table (the robot base's z, as the pick's); speeds 0.25 m/s free, 0.1 m/s
 near the bricks.  A waypoint list is executed segment by segment as the pick policy does
-(straight TCP lines or joint-space free moves); a segment whose IK misses by more than IK_OK is
-not executed.
+(straight TCP lines or joint-space free moves); a list with a segment whose IK misses by more than 3
+mm is not executed at all; `in_workspace` says where top-down grasps work.
 """
 
 from __future__ import annotations
@@ -35,13 +35,25 @@ RELEASE_Z = 0.16
 PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
-PUSH_GRIP = 0.9          # fingers held nearly closed by the servo (not squeezed) while pushing
+PUSH_GRIP = 0.66         # fingers held 6 mm apart by the servo (not squeezed) while pushing (lfd.sim.bricks' gains)
 JOINT_SPEED = 1.0        # rad/s: the fastest joint of a free move, so the servos keep up (no sweep on arrival)
+REACH = (0.33, 0.79)     # m from the robot's base: top-down grasps nearer fold the arm onto itself, farther miss
+WORK_X, WORK_Y = (0.34, 0.78), (-0.22, 0.28)   # the sorting area: the bins lie beyond -0.30 in y, their walls
+PARK = (0.24, -0.18, 0.28)   # TCP x, y, height over the table where the arm leaves the camera's view of the area
+FINGERTIP = 0.009        # m the fingertips reach below the TCP
 BIN_SPOTS = ((-0.02, -0.035), (0.02, 0.035), (0.02, -0.035), (-0.02, 0.035), (0.0, 0.0))   # drop spots in a bin
 
 
 def _steps(a, b, speed: float = 0.25) -> int:
     return max(20, int(np.linalg.norm(np.asarray(b) - np.asarray(a)) / speed / 0.01))   # 100 Hz control
+
+
+def in_workspace(xy) -> bool:
+    """Whether the arm grasps top-down at xy (the robot's own kinematic limits, not the scene's truth)."""
+    from lfd.sim.scenes.base import ROBOT_BASE
+
+    r = float(np.hypot(xy[0] - ROBOT_BASE[0], xy[1] - ROBOT_BASE[1]))
+    return REACH[0] <= r <= REACH[1] and WORK_X[0] <= xy[0] <= WORK_X[1] and WORK_Y[0] <= xy[1] <= WORK_Y[1]
 
 
 def bin_spot(bin_xy, k: int) -> np.ndarray:
@@ -76,6 +88,13 @@ def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
             Waypoint(drop, Rb, 1.0, 80, "drop")]          # the fingers open slowly: wait until it has fallen
 
 
+def park(table_z: float, grip: float = PUSH_GRIP) -> Waypoint:
+    """Out of the head camera's view of the sorting area (it looks from across the table), so the
+    next perception sees every brick."""
+    return Waypoint(np.array([PARK[0], PARK[1], table_z + PARK[2]]), top_down_rot(np.array([0.0, 1.0])), grip, 60,
+                    "park", joint_space=True)
+
+
 def _box_sides(region) -> tuple[np.ndarray, np.ndarray]:
     (cx, cy), (w, h), _ = region.box
     return np.array([cx, cy]), np.array([w, h])
@@ -95,13 +114,18 @@ def _push(start_xy, direction, table_z: float, length: float = PUSH_M) -> list[W
 
 
 def spread(region, bricks, table_z: float) -> list[Waypoint]:
-    """The most-connected brick pushed along X, then along Y, towards the nearer box sides."""
-    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, -k))]
+    """The most-connected brick (of equals, one of no known length) pushed along X, then along Y,
+    towards the nearer box sides, or away from them where they lie out of the arm's reach."""
+    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, bricks[k].studs == 0, -k))]
     centre, _ = _box_sides(region)
     xy = np.asarray(b.centre[:2], float)
     sx = 1.0 if xy[0] >= centre[0] else -1.0        # the nearer side is the one the brick is closer to
+    if not in_workspace(xy + [sx * PUSH_M, 0.0]):    # not out of the arm's reach: the other side
+        sx = -sx
     sy = 1.0 if xy[1] >= centre[1] else -1.0
-    return _push(xy, (sx, 0.0), table_z) + _push(xy + [sx * PUSH_M, 0.0], (0.0, sy), table_z)
+    if not in_workspace(xy + [sx * PUSH_M, sy * PUSH_M]):
+        sy = -sy
+    return _push(xy, (sx, 0.0), table_z) + _push(xy + [sx * PUSH_M, 0.0], (0.0, sy), table_z) + [park(table_z)]
 
 
 def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Waypoint]:
@@ -115,7 +139,10 @@ def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Wayp
         ext = np.ptp(np.array(near), axis=0) if len(near) > 1 else np.array([0.0, 1.0])
         axis = "x" if ext[0] <= ext[1] else "y"
     d = np.array([1.0, 0.0]) if axis == "x" else np.array([0.0, 1.0])
-    z = table_z + 0.0192 + 0.010                # through the second layer, above the first
+    middle = np.array([np.mean(WORK_X), np.mean(WORK_Y)])
+    if np.dot(middle - p, d) < 0:               # towards the middle of the sorting area, not out of reach
+        d = -d
+    z = table_z + 0.0192 + FINGERTIP + 0.004    # the fingertips through the second layer, above the first
     R = top_down_rot(np.array([-d[1], d[0]]))
     a, b = np.r_[p - TUMBLE_M * d, z], np.r_[p + TUMBLE_M * d, z]
     g = PUSH_GRIP
@@ -123,12 +150,12 @@ def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Wayp
             Waypoint(a, R, g, _steps(a + [0, 0, APPROACH_Z], a, 0.1), "tumble-down"),
             Waypoint(np.r_[p, z], R, g, _steps(a, b, 0.16) // 2, "tumble"),
             Waypoint(b, R, g, _steps(a, b, 0.16) // 2, "tumble"),
-            Waypoint(np.r_[b[:2], table_z + APPROACH_Z], R, g, 40, "tumble-up")]
+            Waypoint(np.r_[b[:2], table_z + APPROACH_Z], R, g, 40, "tumble-up"), park(table_z)]
 
 
-def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.01) -> bool:
-    """Execute waypoints on the simulated Panda (IK on the robot's own kinematics, `arm`);
-    False when a segment cannot be reached (nothing of it is executed)."""
+def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.003) -> bool:
+    """Execute waypoints on the simulated Panda (IK on the robot's own kinematics, `arm`); the
+    whole list is planned first: False when a segment cannot be reached, and then nothing moves."""
     import mujoco
 
     from lfd.policies.cvrzs_pick import joint_segment, line_segment
@@ -136,6 +163,7 @@ def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: in
     q = ctl.q.copy()
     cur = ctl.tcp()
     grip = float(data.ctrl[ctl.grip_act] / 255.0)
+    moves = []
     for wp in waypoints:
         plan = joint_segment(arm, q, wp) if wp.joint_space else line_segment(arm, q, cur, wp)
         slow = int(np.abs(plan.q[-1] - q).max() / JOINT_SPEED / 0.01)
@@ -143,9 +171,11 @@ def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: in
             plan = joint_segment(arm, q, replace(wp, steps=slow))
         if plan.worst > ik_ok:
             return False
-        for qi, g in zip(plan.q, np.linspace(grip, wp.grip, len(plan.q) + 1)[1:]):
+        moves.append((plan.q, np.linspace(grip, wp.grip, len(plan.q) + 1)[1:]))
+        q, cur, grip = plan.q[-1], (wp.pos, wp.rot), wp.grip
+    for qs, grips in moves:
+        for qi, g in zip(qs, grips):
             ctl.command(qi, g)
             for _ in range(substeps):
                 mujoco.mj_step(model, data)
-        q, cur, grip = plan.q[-1], (wp.pos, wp.rot), wp.grip
     return True

@@ -31,15 +31,17 @@ LENGTHS = {2: 0.0318, 4: 0.0638, 6: 0.0958}
 COLOURS = {"red": (0.80, 0.10, 0.08), "yellow": (0.95, 0.78, 0.06), "blue": (0.08, 0.28, 0.80)}   # one bin each
 MIX = {2: 14, 4: 7, 6: 3}    # 24 bricks by length class
 LEVELS = {"uncluttered": (0.41, 0.24), "cluttered": (0.27, 0.22), "piled": (0.22, 0.19)}
-AREA_CENTRE = (0.47, 0.05)   # in front of the Panda, within its reach
+AREA_CENTRE = (0.55, 0.05)   # in front of the Panda, where it reaches top-down without folding onto itself
 BINS = {"bin_a": (0.30, -0.40), "bin_b": (0.48, -0.40), "bin_c": (0.66, -0.40)}
 SORT_KEYS = {"colour": {"red": "bin_a", "yellow": "bin_b", "blue": "bin_c"},     # the bin of each class
              "length": {2: "bin_a", 4: "bin_b", 6: "bin_c"}}
 BIN_HALF, BIN_WALL = (0.075, 0.075), (0.006, 0.08)   # inner half size; wall thickness, height
 FINGER_STOP_SOLREF = (0.004, 1.0)   # MuJoCo's default (0.02, 1; 0.9, 0.95) lets an empty 60 N grasp cross the
 FINGER_STOP_SOLIMP = (0.99, 0.999, 0.001)   # fingers by 5 cm, where they jam (they reopen with these)
-HEAD_CAMERA = CameraConfig(width=640, height=480, fovy_deg=43.0, position=(1.05, 0.05, 1.40),
-                           lookat=(0.47, 0.05, TABLE_HEIGHT))   # a Kinect on a head across the table, looking down
+GRIP_KP, GRIP_KV = 1000.0, 150.0   # N/m, N s/m: the fingers close at about 0.5 m/s and open in 0.15 s, not slam
+                                    # shut at 6 m/s on a 13 g brick (the pick's gains); 75 N on a brick
+HEAD_CAMERA = CameraConfig(width=640, height=480, fovy_deg=43.0, position=(1.13, 0.05, 1.40),
+                           lookat=(0.55, 0.05, TABLE_HEIGHT))   # a Kinect on a head across the table, looking down
 
 
 @dataclass(frozen=True)
@@ -216,9 +218,12 @@ def make_sort_scene(level: str, seed: int, n: int = 24, with_robot: bool = True,
     bricks = layout(level, seed, n)
     spec = mujoco.MjSpec.from_string(sort_xml(bricks, camera))
     if with_robot:
-        from lfd.sim.robots import attach_panda
+        from lfd.sim.robots import PANDA_PREFIX, attach_panda
 
         attach_panda(spec, ROBOT_BASE)
+        for body in spec.bodies:       # Franka's controller compensates the arm's weight: no sag under the servos
+            if body.name.startswith(PANDA_PREFIX):
+                body.gravcomp = 1.0
     model = spec.compile()
     data = mujoco.MjData(model)
     if with_robot:   # at home, commanded to stay there
@@ -230,7 +235,7 @@ def make_sort_scene(level: str, seed: int, n: int = 24, with_robot: bool = True,
         for i in (1, 2):   # stiff finger stops: closed on nothing, 60 N would push the fingers 5 cm through
             j = model.joint(f"panda/finger_joint{i}").id        # their limit and jam them there
             model.jnt_solref[j], model.jnt_solimp[j, :3] = FINGER_STOP_SOLREF, FINGER_STOP_SOLIMP
-        PandaController(model, data).command(np.asarray(PANDA_HOME), grip=1.0)
+        PandaController(model, data, grip_kp=GRIP_KP, grip_kv=GRIP_KV).command(np.asarray(PANDA_HOME), grip=1.0)
     mujoco.mj_forward(model, data)
     scene = SortScene(level, seed, bricks, model, data, camera)
     scene.settle_s = settle(model, data, [model.body(b.name).id for b in bricks])

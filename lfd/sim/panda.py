@@ -76,10 +76,11 @@ def rubber_pads(model) -> None:
 class PandaController:
     """Joint targets for TCP poses and a gripper command in [0, 1] (1 = open)."""
 
-    def __init__(self, model, data, *, grip_force: float = GRIP_FORCE, grip_kv: float = GRIP_KV) -> None:
+    def __init__(self, model, data, *, grip_force: float = GRIP_FORCE, grip_kp: float = GRIP_KP,
+                 grip_kv: float = GRIP_KV) -> None:
         import mujoco
 
-        strengthen_gripper(model, grip_force, kv=grip_kv)
+        strengthen_gripper(model, grip_force, kp=grip_kp, kv=grip_kv)
         self.model, self.data = model, data
         self.chain = IkChain.from_joints(model, list(ARM_JOINTS), HAND_BODY, TCP_OFFSET)
         self.arm_act = np.array([model.actuator(j).id for j in ARM_JOINTS])

@@ -35,6 +35,7 @@ MAX_ACTIONS_PER_BRICK = 3
 SETTLE_S = 1.0           # the longest the robot waits after an action for the bricks to rest
 MAX_TRIES = 2            # picks at one place before the robot gives up on a brick still seen there
 MAX_PUSHES = 3           # spreads or tumbles of one region before its bricks are picked as seen
+MAX_STREAK = 6           # spreads or tumbles in a row (anywhere) before the next brick is picked as seen
 
 
 class _Trial:
@@ -125,6 +126,7 @@ class _Memory:
 
     def __init__(self) -> None:
         self.places: list[list] = []        # [xy, picks, pushes]
+        self.streak = 0                      # pushes since the last pick
 
     def _at(self, xy, new: bool = False) -> list:
         xy = np.asarray(xy[:2], float)
@@ -146,46 +148,73 @@ class _Memory:
         e = self._at(xy, new=True)
         e[1] += picks
         e[2] += pushes
+        self.streak = self.streak + pushes if not picks else 0
 
 
-def _choose(seen, method: str, memory: _Memory) -> tuple[str, object]:
+def _grasps(seen, method: str) -> dict:
+    """Per seen brick the yaw to grasp it at, None where the fingers have no room (`ours`); `naive`
+    grasps each as seen, across its short side."""
+    from lfd.policies.sort_primitives import grasp_yaw
+
+    if method == "naive":
+        return {k: b.yaw for k, b in enumerate(seen.bricks)}
+    owner = np.full(len(seen.points), -1)
+    for k, b in enumerate(seen.bricks):
+        owner[b.points] = k
+    return {k: grasp_yaw(b, seen.points[(owner >= 0) & (owner != k)]) for k, b in enumerate(seen.bricks)}
+
+
+def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, object]:
     """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None).
-    Never a brick out of the arm's reach or one tried MAX_TRIES times where it still lies; `ours`
-    spreads a cluttered region (or one holding a brick of no known length: two as one, or one
-    tilted), tumbles a piled one, and after MAX_PUSHES of them at one region picks as seen."""
+    Never a brick out of the arm's reach or one tried MAX_TRIES times where it still lies.  `naive`
+    picks the first seen.  `ours` picks a graspable brick (no close neighbour, a known length, one
+    layer high, room for both fingers: `grasps[k]` not None), those of uncluttered regions first;
+    else tumbles a piled region or spreads another that holds bricks it cannot grasp; it picks as
+    seen, the highest brick first, in a region of one brick, after MAX_PUSHES at one region, or
+    after MAX_STREAK pushes in a row."""
+    from lfd.perception.bricks import PILED_HEIGHT
     from lfd.policies.sort_primitives import in_workspace
 
-    ok = [b for b in seen.bricks if memory.picks(b.centre) < MAX_TRIES and in_workspace(b.centre[:2])]
+    ok = [k for k, b in enumerate(seen.bricks) if memory.picks(b.centre) < MAX_TRIES and in_workspace(b.centre[:2])]
     if method == "naive" or not seen.regions:
-        return ("pick", ok[0]) if ok else ("none", None)
-    for region in sorted(seen.regions, key=lambda r: ("uncluttered", "cluttered", "piled").index(r.state)):
-        members = [b for b in ok if b.region == seen.regions.index(region)]
+        return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
+    order = ("uncluttered", "cluttered", "piled")
+    state = {k: seen.regions[seen.bricks[k].region].state if seen.bricks[k].region >= 0 else "uncluttered" for k in ok}
+    free = [k for k in ok if grasps[k] is not None and seen.bricks[k].neighbours == 0 and seen.bricks[k].studs
+            and seen.bricks[k].top < PILED_HEIGHT]         # one layer: flat, or on its side
+    if free:
+        return "pick", seen.bricks[min(free, key=lambda k: order.index(state[k]))]
+    for region in sorted(seen.regions, key=lambda r: -order.index(r.state)):
+        members = [seen.bricks[k] for k in ok if seen.bricks[k].region == seen.regions.index(region)]
         if not members:
             continue
-        messy = region.state != "uncluttered" or any(b.studs == 0 for b in members)
-        if not messy or memory.pushes(region.box[0]) >= MAX_PUSHES:
-            return "pick", max(members, key=lambda b: b.top) if messy else members[0]
+        if len(region.bricks) == 1 or memory.pushes(region.box[0]) >= MAX_PUSHES or memory.streak >= MAX_STREAK:
+            return "pick", max(members, key=lambda b: b.top)
         return ("tumble" if region.state == "piled" else "spread"), region
-    return ("pick", ok[0]) if ok else ("none", None)
+    return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
 
 
-def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter) -> bool:
+def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, grasps: dict) -> bool:
     """Execute one primitive; False when the arm could not reach it."""
-    from lfd.policies.sort_primitives import bin_spot, pick_place, spread, tumble
+    from lfd.policies.sort_primitives import bin_spot, grasp_width, pick_place, spread, tumble
     from lfd.sim.bricks import TABLE_HEIGHT
 
     if action == "pick":
         b = _bin_for(target, key)
-        ok = trial.run(pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0]))
+        yaw = grasps.get(next(k for k, b in enumerate(seen.bricks) if b is target))
+        wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
+                         open_grip=trial.ctl.grip_for(grasp_width(target)))
+        ok = trial.run(wps)
         trial.drops[b] += ok
         return ok
     counts[action + "s"] += 1
+    blocked = {k for k in target.bricks if grasps.get(k) is None}
     if action == "spread":
-        return trial.run(spread(target, seen.bricks, TABLE_HEIGHT))
+        return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked))
     for axis in (None, "y", "x"):          # the smaller extent first, then the other axis, then a spread
         if trial.run(tumble(target, seen.bricks, TABLE_HEIGHT, axis=axis)):
             return True
-    return trial.run(spread(target, seen.bricks, TABLE_HEIGHT))
+    return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked))
 
 
 def _score_pick(trial: _Trial, before: dict, counts: Counter) -> bool:
@@ -255,12 +284,13 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
                                                   colors=[(130, 128, 122)]), static=True)
     for k in range(MAX_ACTIONS_PER_BRICK * n_bricks):
         seen = _on_table(trial.observe())
-        action, target = _choose(seen, method, memory)
+        grasps = _grasps(seen, method)
+        action, target = _choose(seen, method, memory, grasps)
         _log_step(rec, k, seen, action, target)
         if action == "none":
             break
         before = trial.in_bins()
-        reached = _act(trial, action, target, seen, key, counts)
+        reached = _act(trial, action, target, seen, key, counts, grasps)
         if action != "pick":
             memory.add(target.box[0], pushes=1)
             continue

@@ -35,12 +35,15 @@ RELEASE_Z = 0.16
 PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
+PUSH_KEEP = 0.06         # m a pushed brick stays inside the workspace (what it shoves ahead stays within reach)
 PUSH_GRIP = 0.66         # fingers held 6 mm apart by the servo (not squeezed) while pushing (lfd.sim.bricks' gains)
 JOINT_SPEED = 1.0        # rad/s: the fastest joint of a free move, so the servos keep up (no sweep on arrival)
 REACH = (0.33, 0.79)     # m from the robot's base: top-down grasps nearer fold the arm onto itself, farther miss
 WORK_X, WORK_Y = (0.34, 0.78), (-0.22, 0.28)   # the sorting area: the bins lie beyond -0.30 in y, their walls
 PARK = (0.24, -0.18, 0.28)   # TCP x, y, height over the table where the arm leaves the camera's view of the area
 FINGERTIP = 0.009        # m the fingertips reach below the TCP
+FINGER = (0.012, 0.015)  # m: a fingertip's thickness along the closing axis, half its width across it
+GRASP_MARGIN = 0.012     # m each finger opens beyond the brick's side
 BIN_SPOTS = ((-0.02, -0.035), (0.02, 0.035), (0.02, -0.035), (-0.02, 0.035), (0.0, 0.0))   # drop spots in a bin
 
 
@@ -48,12 +51,15 @@ def _steps(a, b, speed: float = 0.25) -> int:
     return max(20, int(np.linalg.norm(np.asarray(b) - np.asarray(a)) / speed / 0.01))   # 100 Hz control
 
 
-def in_workspace(xy) -> bool:
-    """Whether the arm grasps top-down at xy (the robot's own kinematic limits, not the scene's truth)."""
+def in_workspace(xy, margin: float = 0.0) -> bool:
+    """Whether the arm grasps top-down at xy (the robot's own kinematic limits, not the scene's
+    truth), `margin` inside the limits."""
     from lfd.sim.scenes.base import ROBOT_BASE
 
+    m = margin
     r = float(np.hypot(xy[0] - ROBOT_BASE[0], xy[1] - ROBOT_BASE[1]))
-    return REACH[0] <= r <= REACH[1] and WORK_X[0] <= xy[0] <= WORK_X[1] and WORK_Y[0] <= xy[1] <= WORK_Y[1]
+    return (REACH[0] + m <= r <= REACH[1] - m and WORK_X[0] + m <= xy[0] <= WORK_X[1] - m
+            and WORK_Y[0] + m <= xy[1] <= WORK_Y[1] - m)
 
 
 def bin_spot(bin_xy, k: int) -> np.ndarray:
@@ -61,11 +67,36 @@ def bin_spot(bin_xy, k: int) -> np.ndarray:
     return np.asarray(bin_xy, float) + BIN_SPOTS[k % len(BIN_SPOTS)]
 
 
-def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
-    """High above the brick, down to the pre-grasp, descend, close across its short side, lift,
-    carry, release over `bin_xy` (see `bin_spot`), wait for the fingers to open and the brick to fall."""
+def grasp_width(brick) -> float:
+    """How far apart the fingers open over a brick: its short side and a margin each side."""
+    return float(min(0.08, brick.size[1] + 2 * GRASP_MARGIN))
+
+
+def grasp_yaw(brick, points: np.ndarray, min_points: int = 3) -> float | None:
+    """A yaw to grasp the brick at (the fingers closing across it) with both fingertips' footprints,
+    at `grasp_width`, free of `points` (the other bricks' points): its own yaw, or turned a quarter
+    for a square brick; None when they are blocked (a neighbour where a finger would come down)."""
+    rel = np.asarray(points)[:, :2] - np.asarray(brick.centre[:2])
+    rel = rel[np.hypot(*rel.T) < 0.09]
+    w = grasp_width(brick)
+    for k, yaw in enumerate([brick.yaw] + ([brick.yaw + np.pi / 2] if brick.studs == 2 else [])):
+        u = rel @ [-np.sin(yaw), np.cos(yaw)]            # along the closing axis
+        v = rel @ [np.cos(yaw), np.sin(yaw)]
+        half = brick.size[1 - k] / 2
+        blocked = (np.abs(u) > half + 0.002) & (np.abs(u) < w / 2 + FINGER[0]) & (np.abs(v) < FINGER[1])
+        if blocked.sum() < min_points:
+            return float(yaw)
+    return None
+
+
+def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = None,
+               open_grip: float = 1.0) -> list[Waypoint]:
+    """High above the brick, down to the pre-grasp, descend, close across it (across its short side,
+    or at `yaw`), lift, carry, release over `bin_xy` (see `bin_spot`), wait for the fingers to open
+    and the brick to fall.  `open_grip`: the gripper command over the brick (see `grasp_width`)."""
     c = np.asarray(brick.centre, float)
-    close_dir = np.array([-np.sin(brick.yaw), np.cos(brick.yaw)])       # across the long axis
+    yaw = brick.yaw if yaw is None else yaw
+    close_dir = np.array([-np.sin(yaw), np.cos(yaw)])       # across the long axis
     R = top_down_rot(close_dir)
     base_z = max(0.0, c[2] - 0.0192 - table_z)     # the brick's underside: 0 on the table, else on another brick
     above = np.array([c[0], c[1], table_z + base_z + APPROACH_Z])
@@ -75,11 +106,12 @@ def pick_place(brick, bin_xy, table_z: float, start=None) -> list[Waypoint]:
     Rb = top_down_rot(np.array([0.0, 1.0]))
     high = np.array([c[0], c[1], table_z + RELEASE_Z])
     start = high if start is None else np.asarray(start, float)
-    return [Waypoint(high, R, 1.0, _steps(start, high), "pre-grasp", joint_space=True),
-            Waypoint(above, R, 1.0, _steps(high, above), "approach"),
-            Waypoint(above, R, 1.0, 20, "hold"),
-            Waypoint(low, R, 1.0, _steps(above, low, 0.1), "descend"),
-            Waypoint(low, R, 1.0, 15, "settle"),
+    g = open_grip
+    return [Waypoint(high, R, g, _steps(start, high), "pre-grasp", joint_space=True),
+            Waypoint(above, R, g, _steps(high, above), "approach"),
+            Waypoint(above, R, g, 20, "hold"),
+            Waypoint(low, R, g, _steps(above, low, 0.1), "descend"),
+            Waypoint(low, R, g, 15, "settle"),
             Waypoint(low, R, 0.0, 60, "close"),
             Waypoint(lift, R, 0.0, _steps(low, lift, 0.1), "lift"),
             Waypoint(drop, Rb, 0.0, _steps(lift, drop), "carry", joint_space=True),
@@ -113,17 +145,18 @@ def _push(start_xy, direction, table_z: float, length: float = PUSH_M) -> list[W
             Waypoint(np.r_[end[:2], table_z + APPROACH_Z], R, g, 40, "push-up")]
 
 
-def spread(region, bricks, table_z: float) -> list[Waypoint]:
-    """The most-connected brick (of equals, one of no known length) pushed along X, then along Y,
-    towards the nearer box sides, or away from them where they lie out of the arm's reach."""
-    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, bricks[k].studs == 0, -k))]
+def spread(region, bricks, table_z: float, prefer=()) -> list[Waypoint]:
+    """The most-connected brick (of equals, one in `prefer`, then one of no known length) pushed
+    along X, then along Y, towards the nearer box sides, or away from them where they lie out of
+    the arm's reach."""
+    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, k in prefer, bricks[k].studs == 0, -k))]
     centre, _ = _box_sides(region)
     xy = np.asarray(b.centre[:2], float)
     sx = 1.0 if xy[0] >= centre[0] else -1.0        # the nearer side is the one the brick is closer to
-    if not in_workspace(xy + [sx * PUSH_M, 0.0]):    # not out of the arm's reach: the other side
+    if not in_workspace(xy + [sx * PUSH_M, 0.0], PUSH_KEEP):    # not out of the arm's reach: the other side
         sx = -sx
     sy = 1.0 if xy[1] >= centre[1] else -1.0
-    if not in_workspace(xy + [sx * PUSH_M, sy * PUSH_M]):
+    if not in_workspace(xy + [sx * PUSH_M, sy * PUSH_M], PUSH_KEEP):
         sy = -sy
     return _push(xy, (sx, 0.0), table_z) + _push(xy + [sx * PUSH_M, 0.0], (0.0, sy), table_z) + [park(table_z)]
 

@@ -81,6 +81,7 @@ class PandaController:
         import mujoco
 
         strengthen_gripper(model, grip_force, kp=grip_kp, kv=grip_kv)
+        self.grip_force, self.grip_kp = grip_force, grip_kp
         self.model, self.data = model, data
         self.chain = IkChain.from_joints(model, list(ARM_JOINTS), HAND_BODY, TCP_OFFSET)
         self.arm_act = np.array([model.actuator(j).id for j in ARM_JOINTS])
@@ -110,6 +111,11 @@ class PandaController:
         self.q = np.asarray(q, float)
         self.data.ctrl[self.arm_act] = self.q
         self.data.ctrl[self.grip_act] = 255.0 * float(np.clip(grip, 0.0, 1.0))
+
+    def grip_for(self, width: float) -> float:
+        """The gripper command that holds the fingers `width` apart (m) when nothing is between them."""
+        return float(np.clip((self.grip_force + self.grip_kp * width / 2) / (self.grip_force + self.grip_kp * MAX_OPENING / 2),
+                             0.0, 1.0))
 
     def opening(self) -> float:
         """Current distance between the fingers, metres."""

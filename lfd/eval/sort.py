@@ -155,13 +155,14 @@ def _grasps(seen, method: str) -> dict:
     """Per seen brick the yaw to grasp it at, None where the fingers have no room (`ours`); `naive`
     grasps each as seen, across its short side."""
     from lfd.policies.sort_primitives import grasp_yaw
+    from lfd.sim.bricks import TABLE_HEIGHT
 
     if method == "naive":
         return {k: b.yaw for k, b in enumerate(seen.bricks)}
     owner = np.full(len(seen.points), -1)
     for k, b in enumerate(seen.bricks):
         owner[b.points] = k
-    return {k: grasp_yaw(b, seen.points[(owner >= 0) & (owner != k)]) for k, b in enumerate(seen.bricks)}
+    return {k: grasp_yaw(b, seen.points[(owner >= 0) & (owner != k)], TABLE_HEIGHT) for k, b in enumerate(seen.bricks)}
 
 
 def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, object]:
@@ -170,8 +171,8 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
     picks the first seen.  `ours` picks a graspable brick (no close neighbour, a known length, one
     layer high, room for both fingers: `grasps[k]` not None), those of uncluttered regions first;
     else tumbles a piled region or spreads another that holds bricks it cannot grasp; it picks as
-    seen, the highest brick first, in a region of one brick, after MAX_PUSHES at one region, or
-    after MAX_STREAK pushes in a row."""
+    seen, the highest brick first, in a region of one brick of a known length, after MAX_PUSHES
+    at one region, or after MAX_STREAK pushes in a row."""
     from lfd.perception.bricks import PILED_HEIGHT
     from lfd.policies.sort_primitives import in_workspace
 
@@ -188,7 +189,8 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
         members = [seen.bricks[k] for k in ok if seen.bricks[k].region == seen.regions.index(region)]
         if not members:
             continue
-        if len(region.bricks) == 1 or memory.pushes(region.box[0]) >= MAX_PUSHES or memory.streak >= MAX_STREAK:
+        alone = len(region.bricks) == 1 and members[0].studs      # on its side, or tilted: pushing will not help
+        if alone or memory.pushes(region.box[0]) >= MAX_PUSHES or memory.streak >= MAX_STREAK:
             return "pick", max(members, key=lambda b: b.top)
         return ("tumble" if region.state == "piled" else "spread"), region
     return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
@@ -210,11 +212,11 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
     counts[action + "s"] += 1
     blocked = {k for k in target.bricks if grasps.get(k) is None}
     if action == "spread":
-        return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked))
+        return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked, points=seen.points))
     for axis in (None, "y", "x"):          # the smaller extent first, then the other axis, then a spread
         if trial.run(tumble(target, seen.bricks, TABLE_HEIGHT, axis=axis)):
             return True
-    return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked))
+    return trial.run(spread(target, seen.bricks, TABLE_HEIGHT, prefer=blocked, points=seen.points))
 
 
 def _score_pick(trial: _Trial, before: dict, counts: Counter) -> bool:

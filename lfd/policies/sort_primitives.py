@@ -72,11 +72,19 @@ def grasp_width(brick) -> float:
     return float(min(0.08, brick.size[1] + 2 * GRASP_MARGIN))
 
 
-def grasp_yaw(brick, points: np.ndarray, min_points: int = 3) -> float | None:
+def _base_z(brick, table_z: float) -> float:
+    """Height of the brick's underside above the table: 0 on the table, else on another brick."""
+    return max(0.0, float(brick.centre[2]) - 0.0192 - table_z)
+
+
+def grasp_yaw(brick, points: np.ndarray, table_z: float, min_points: int = 3) -> float | None:
     """A yaw to grasp the brick at (the fingers closing across it) with both fingertips' footprints,
-    at `grasp_width`, free of `points` (the other bricks' points): its own yaw, or turned a quarter
-    for a square brick; None when they are blocked (a neighbour where a finger would come down)."""
-    rel = np.asarray(points)[:, :2] - np.asarray(brick.centre[:2])
+    at `grasp_width`, free of `points` (the other bricks' points, world) above where the fingertips
+    come down to: its own yaw, or turned a quarter for a square brick; None when they are blocked
+    (a neighbour where a finger would come down)."""
+    points = np.asarray(points)
+    tips = table_z + _base_z(brick, table_z) + GRASP_Z - FINGERTIP
+    rel = points[points[:, 2] > tips, :2] - np.asarray(brick.centre[:2])
     rel = rel[np.hypot(*rel.T) < 0.09]
     w = grasp_width(brick)
     for k, yaw in enumerate([brick.yaw] + ([brick.yaw + np.pi / 2] if brick.studs == 2 else [])):
@@ -98,7 +106,7 @@ def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = No
     yaw = brick.yaw if yaw is None else yaw
     close_dir = np.array([-np.sin(yaw), np.cos(yaw)])       # across the long axis
     R = top_down_rot(close_dir)
-    base_z = max(0.0, c[2] - 0.0192 - table_z)     # the brick's underside: 0 on the table, else on another brick
+    base_z = _base_z(brick, table_z)
     above = np.array([c[0], c[1], table_z + base_z + APPROACH_Z])
     low = np.array([c[0], c[1], table_z + base_z + GRASP_Z])
     lift = np.array([c[0], c[1], table_z + LIFT_Z + base_z])
@@ -132,11 +140,24 @@ def _box_sides(region) -> tuple[np.ndarray, np.ndarray]:
     return np.array([cx, cy]), np.array([w, h])
 
 
-def _push(start_xy, direction, table_z: float, length: float = PUSH_M) -> list[Waypoint]:
+def _extent(brick, d) -> float:
+    """Half the brick's footprint (its seen top face) along the unit direction d."""
+    a = np.array([np.cos(brick.yaw), np.sin(brick.yaw)])
+    return float(abs(d @ a) * brick.size[0] / 2 + abs(d[0] * a[1] - d[1] * a[0]) * brick.size[1] / 2)
+
+
+def _landing_clear(xy, points, radius: float = 0.015) -> bool:
+    """Whether the closed fingertips come down at xy on the table, not on a brick (`points`: the cloud)."""
+    return points is None or not (np.hypot(*(np.asarray(points)[:, :2] - xy).T) < radius).any()
+
+
+def _push(start_xy, direction, table_z: float, behind: float, length: float = PUSH_M) -> list[Waypoint]:
+    """The closed fingers down `behind` + 12 mm behind start_xy (clear of the brick), then along
+    `direction` to `length` beyond it."""
     d = np.array([direction[0], direction[1]], float)
     d /= np.linalg.norm(d)
     R = top_down_rot(np.array([-d[1], d[0]]))    # fingers closed, their flat across the push
-    back = np.r_[start_xy - 0.03 * d, table_z + PUSH_Z]
+    back = np.r_[start_xy - (behind + 0.012) * d, table_z + PUSH_Z]
     end = np.r_[start_xy + length * d, table_z + PUSH_Z]
     g = PUSH_GRIP
     return [Waypoint(np.r_[back[:2], table_z + APPROACH_Z], R, g, 80, "push-above", joint_space=True),
@@ -145,20 +166,29 @@ def _push(start_xy, direction, table_z: float, length: float = PUSH_M) -> list[W
             Waypoint(np.r_[end[:2], table_z + APPROACH_Z], R, g, 40, "push-up")]
 
 
-def spread(region, bricks, table_z: float, prefer=()) -> list[Waypoint]:
+def _push_sign(xy, d, preferred: float, behind: float, points) -> float:
+    """The push's sign along d: the preferred one unless it leaves the workspace or its fingers
+    would come down on a brick, and the other one is free of both."""
+    for s in (preferred, -preferred):
+        if in_workspace(xy + s * PUSH_M * d, PUSH_KEEP) and _landing_clear(xy - s * (behind + 0.012) * d, points):
+            return s
+    return preferred if in_workspace(xy + preferred * PUSH_M * d, PUSH_KEEP) else -preferred
+
+
+def spread(region, bricks, table_z: float, prefer=(), points=None) -> list[Waypoint]:
     """The most-connected brick (of equals, one in `prefer`, then one of no known length) pushed
     along X, then along Y, towards the nearer box sides, or away from them where they lie out of
-    the arm's reach."""
+    the arm's reach or the fingers would come down on another brick (`points`: the cloud)."""
     b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, k in prefer, bricks[k].studs == 0, -k))]
+    others = None if points is None else np.delete(np.asarray(points), b.points, axis=0)
     centre, _ = _box_sides(region)
     xy = np.asarray(b.centre[:2], float)
-    sx = 1.0 if xy[0] >= centre[0] else -1.0        # the nearer side is the one the brick is closer to
-    if not in_workspace(xy + [sx * PUSH_M, 0.0], PUSH_KEEP):    # not out of the arm's reach: the other side
-        sx = -sx
-    sy = 1.0 if xy[1] >= centre[1] else -1.0
-    if not in_workspace(xy + [sx * PUSH_M, sy * PUSH_M], PUSH_KEEP):
-        sy = -sy
-    return _push(xy, (sx, 0.0), table_z) + _push(xy + [sx * PUSH_M, 0.0], (0.0, sy), table_z) + [park(table_z)]
+    ex, ey = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    bx, by = _extent(b, ex), _extent(b, ey)
+    sx = _push_sign(xy, ex, 1.0 if xy[0] >= centre[0] else -1.0, bx, others)   # the nearer side: the one it is closer to
+    xy2 = xy + sx * PUSH_M * ex
+    sy = _push_sign(xy2, ey, 1.0 if xy[1] >= centre[1] else -1.0, by, others)
+    return _push(xy, sx * ex, table_z, bx) + _push(xy2, sy * ey, table_z, by) + [park(table_z)]
 
 
 def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Waypoint]:

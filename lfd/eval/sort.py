@@ -122,7 +122,7 @@ class _Memory:
     """The robot's own record of where it has acted, from what it saw (never the truth): picks
     tried at a place (within TOL) and pushes (spreads, tumbles) at a region's centre."""
 
-    TOL = 0.015
+    TOL = 0.025          # m: two bricks side by side are 32 mm apart or more; a brick tried again drifts less
 
     def __init__(self) -> None:
         self.places: list[list] = []        # [xy, picks, pushes]

@@ -35,6 +35,7 @@ MAX_ACTIONS_PER_BRICK = 3
 SETTLE_S = 1.0           # the longest the robot waits after an action for the bricks to rest
 MAX_TRIES = 2            # picks at one place before the robot gives up on a brick still seen there
 MAX_PUSHES = 3           # spreads or tumbles of one region before its bricks are picked as seen
+ON_TOP = 0.016           # m: a brick's underside this high rests on another (one on its side: 12 mm)
 MAX_STREAK = 6           # spreads or tumbles in a row (anywhere) before the next brick is picked as seen
 
 
@@ -168,23 +169,28 @@ def _grasps(seen, method: str) -> dict:
 def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, object]:
     """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None).
     Never a brick out of the arm's reach or one tried MAX_TRIES times where it still lies.  `naive`
-    picks the first seen.  `ours` picks a graspable brick (no close neighbour, a known length, one
-    layer high, room for both fingers: `grasps[k]` not None), those of uncluttered regions first;
+    picks the first seen.  `ours` picks a graspable brick (a known length, room for both fingers:
+    `grasps[k]` not None; and no close neighbour and one layer high, or lying on top of others),
+    those of uncluttered regions first;
     else tumbles a piled region or spreads another that holds bricks it cannot grasp; it picks as
     seen, the highest brick first, in a region of one brick of a known length, after MAX_PUSHES
     at one region, or after MAX_STREAK pushes in a row."""
     from lfd.perception.bricks import PILED_HEIGHT
-    from lfd.policies.sort_primitives import in_workspace
+    from lfd.policies.sort_primitives import base_z, in_workspace
+    from lfd.sim.bricks import TABLE_HEIGHT
 
     ok = [k for k, b in enumerate(seen.bricks) if memory.picks(b.centre) < MAX_TRIES and in_workspace(b.centre[:2])]
     if method == "naive" or not seen.regions:
         return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
     order = ("uncluttered", "cluttered", "piled")
     state = {k: seen.regions[seen.bricks[k].region].state if seen.bricks[k].region >= 0 else "uncluttered" for k in ok}
-    free = [k for k in ok if grasps[k] is not None and seen.bricks[k].neighbours == 0 and seen.bricks[k].studs
-            and seen.bricks[k].top < PILED_HEIGHT]         # one layer: flat, or on its side
-    if free:
-        return "pick", seen.bricks[min(free, key=lambda k: order.index(state[k]))]
+    def free(b, k) -> bool:      # flat or on its side with no close neighbour, or lying on top of others
+        alone = b.neighbours == 0 and b.top < PILED_HEIGHT
+        return grasps[k] is not None and bool(b.studs) and (alone or base_z(b, TABLE_HEIGHT) > ON_TOP)
+
+    free_ks = [k for k in ok if free(seen.bricks[k], k)]
+    if free_ks:
+        return "pick", seen.bricks[min(free_ks, key=lambda k: order.index(state[k]))]
     for region in sorted(seen.regions, key=lambda r: -order.index(r.state)):
         members = [seen.bricks[k] for k in ok if seen.bricks[k].region == seen.regions.index(region)]
         if not members:

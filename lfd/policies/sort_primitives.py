@@ -35,7 +35,7 @@ RELEASE_Z = 0.16
 PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
-PUSH_KEEP = 0.06         # m a pushed brick stays inside the workspace (what it shoves ahead stays within reach)
+PUSH_KEEP = 0.08         # m a pushed brick stays inside the workspace (what it shoves ahead stays within reach)
 PUSH_GRIP = 0.66         # fingers held 6 mm apart by the servo (not squeezed) while pushing (lfd.sim.bricks' gains)
 JOINT_SPEED = 1.0        # rad/s: the fastest joint of a free move, so the servos keep up (no sweep on arrival)
 REACH = (0.33, 0.79)     # m from the robot's base: top-down grasps nearer fold the arm onto itself, farther miss
@@ -72,7 +72,7 @@ def grasp_width(brick) -> float:
     return float(min(0.08, brick.size[1] + 2 * GRASP_MARGIN))
 
 
-def _base_z(brick, table_z: float) -> float:
+def base_z(brick, table_z: float) -> float:
     """Height of the brick's underside above the table: 0 on the table, else on another brick."""
     return max(0.0, float(brick.centre[2]) - 0.0192 - table_z)
 
@@ -83,7 +83,7 @@ def grasp_yaw(brick, points: np.ndarray, table_z: float, min_points: int = 3) ->
     come down to: its own yaw, or turned a quarter for a square brick; None when they are blocked
     (a neighbour where a finger would come down)."""
     points = np.asarray(points)
-    tips = table_z + _base_z(brick, table_z) + GRASP_Z - FINGERTIP
+    tips = table_z + base_z(brick, table_z) + GRASP_Z - FINGERTIP
     rel = points[points[:, 2] > tips, :2] - np.asarray(brick.centre[:2])
     rel = rel[np.hypot(*rel.T) < 0.09]
     w = grasp_width(brick)
@@ -106,10 +106,10 @@ def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = No
     yaw = brick.yaw if yaw is None else yaw
     close_dir = np.array([-np.sin(yaw), np.cos(yaw)])       # across the long axis
     R = top_down_rot(close_dir)
-    base_z = _base_z(brick, table_z)
-    above = np.array([c[0], c[1], table_z + base_z + APPROACH_Z])
-    low = np.array([c[0], c[1], table_z + base_z + GRASP_Z])
-    lift = np.array([c[0], c[1], table_z + LIFT_Z + base_z])
+    under = base_z(brick, table_z)
+    above = np.array([c[0], c[1], table_z + under + APPROACH_Z])
+    low = np.array([c[0], c[1], table_z + under + GRASP_Z])
+    lift = np.array([c[0], c[1], table_z + LIFT_Z + under])
     drop = np.array([bin_xy[0], bin_xy[1], table_z + RELEASE_Z])
     Rb = top_down_rot(np.array([0.0, 1.0]))
     high = np.array([c[0], c[1], table_z + RELEASE_Z])

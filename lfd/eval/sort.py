@@ -6,15 +6,20 @@ the bins of their colour or length, perceiving the table again after every actio
     row["failed_grasps"], row["total_failures"], row["sorted"]
 
 Methods: `naive` picks and places every brick it sees, whatever its region's state (the seed's
-baseline); `ours` picks the bricks of uncluttered regions first and otherwise spreads a cluttered
-region or tumbles a piled one (along the smaller extent, then the other axis, then a spread),
-then perceives again.  The policy sees one RGB-D frame per step from the head camera (the depth
-noise model applied) through the calibrated camera; the counts come from the simulator's truth
-(evaluation only):
+baseline); `ours` picks the graspable bricks first (no close neighbour, or lying on top of others;
+a known length; room for both fingers), those of uncluttered regions before the others, and
+otherwise tumbles a piled region (along the smaller extent, then the other axis, then a spread)
+or spreads another, then perceives again (`_choose` has the rules that stop it pushing forever).
+After every action the robot waits, still, until the bricks rest (at most SETTLE_S).  Both
+methods use the same grasp (`lfd.policies.sort_primitives.pick_place`) and never try a brick
+out of the arm's reach or one tried twice where it still lies (the robot's `_Memory` of what it
+saw).  The policy sees one RGB-D frame per step from the head camera (the depth noise model
+applied) through the calibrated camera; the counts come from the simulator's truth (evaluation
+only):
 
 - failed grasp: a pick after which no brick reached a bin;
 - double grasp: a pick that put two or more bricks in the bins (same / different colour);
-- failed pickup: a brick never sorted: out of the arm's reach, or fallen off the table;
+- failed pickup: a brick never sorted: out of the arm's reach, fallen off the table, or given up;
 - total failures = failed grasps + double grasps + failed pickups (the seed's sum: a double grasp
   of one colour is harmless when sorting by colour but a failure when sorting by length);
 - sorted: bricks in the bin of their class at the end (of the scene's bricks);

@@ -1,23 +1,29 @@
 """The manipulation primitives of seed 004 (section V.B) as TCP waypoints for the Panda, from what
 perception saw (`lfd.perception.bricks`), never from the simulator:
 
-- `pick_place(brick, bin_xy)`: top-down, the fingers closing across the brick's short side at
-  mid-height, lift, carry over the bin, release;
+- `pick_place(brick, bin_xy)`: high above the brick, down to the pre-grasp, a hold, top-down with
+  the fingers opened to the brick's width plus GRASP_MARGIN a side (`grasp_width`), closing across
+  its short side at mid-height (`grasp_yaw` checks that the other bricks' points leave room where
+  both fingertips come down, and turns a square brick a quarter when they do not), lift, carry,
+  release over one of the bin's drop spots (`bin_spot`), wait for the brick to fall;
 - `spread(region, bricks)`: the brick with the most close neighbours, pushed with the closed
-  fingers on its centre once along X and then along Y, each towards the nearer side of the
-  region's minimal bounding box;
+  fingers once along X and then along Y, each towards the nearer side of the region's minimal
+  bounding box; the fingers come down clear of the brick's footprint, and a push that would leave
+  the workspace (`in_workspace`, PUSH_KEEP inside) or come down on another brick goes the other way;
 - `tumble(region, bricks)`: a sweep through waypoints in front of, at and behind the region's
-  highest point, at a height that takes the top layer, along the axis of the region's smaller
-  extent around that point.
+  highest point, the fingertips above the first layer, along the axis of the region's smaller
+  extent around that point, towards the middle of the sorting area;
+- spreads and tumbles end with the arm parked out of the head camera's view (`park`).
 
     from lfd.policies.sort_primitives import pick_place, run_waypoints
     wps = pick_place(seen.bricks[0], (0.30, -0.40), table_z)
     run_waypoints(arm, ctl, model, data, wps)          # lfd.policies.arm.ArmKinematics, PandaController
 
 Heights are above the table (the robot base's z, as the pick's); speeds 0.25 m/s free, 0.1 m/s
-near the bricks.  A waypoint list is executed segment by segment as the pick policy does
-(straight TCP lines or joint-space free moves); a list with a segment whose IK misses by more than 3
-mm is not executed at all; `in_workspace` says where top-down grasps work.
+near the bricks, free moves no faster than JOINT_SPEED at any joint.  A waypoint list is planned
+whole, then executed segment by segment as the pick policy does (straight TCP lines or
+joint-space free moves); a list with a segment whose IK misses by more than 3 mm is not executed
+at all; `in_workspace` says where top-down grasps work (the robot's own limits).
 """
 
 from __future__ import annotations

@@ -47,10 +47,10 @@ def partial_path(out: str | Path, *, keep: bool = False, resume_flag: str = "") 
     return tmp
 
 
-def check_out_dir(out: Path) -> None:
+def check_out_dir(out: Path, flag: str = "--out") -> None:
     """LfdUserError unless `out` is new or an empty folder (what `publish` may replace)."""
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new --out or delete it")
+        raise LfdUserError(f"{out}: output folder exists and is not empty; choose a new {flag} or delete it")
 
 
 def publish(tmp: Path, out: str | Path) -> Path:

@@ -1,6 +1,7 @@
 """`lfd eval sort`: brick sorting in clutter (seed 004, Table I) on the simulated Panda.
 
     lfd eval sort --scene cluttered --method ours --by colour --trials 10 --seed 1000 --out eval/results/sort
+    lfd eval sort --scene cluttered --method ours --trials 2 --bricks 8 --record datasets/sort_ours --out /tmp/sort
 
 Each trial settles a seeded scene of 24 Duplo bricks, then the Panda sorts them into the bins of
 their colour or length, perceiving the table (Open3D, the calibrated head camera, depth noise)
@@ -8,6 +9,8 @@ again after every action.  `--method naive` picks every brick as seen; `ours` fi
 cluttered regions and tumbles piled ones (lfd.eval.sort has the counts' definitions).  Writes
 OUT.md (the command, means per scene and method beside the seed's Table I) and OUT.json (every
 trial).  Scenes and methods may be lists: `--scene uncluttered cluttered piled --method ours naive`.
+`--record ROOT` writes every trial as one episode of a LeRobot dataset (joints, commands, the
+head camera at 10 fps; meta/lfd_sort.json has each episode's counts).
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--bricks", type=integer(2, 24, "the seed's scenes hold 24"), default=24, help="bricks per scene")
     p.add_argument("--rerun-dir", type=out_dir, default=None,
                    help="one .rrd per trial: each perception (points coloured by region state, bricks) and action")
+    p.add_argument("--record", type=out_dir, default=None, metavar="ROOT",
+                   help="write the robot's episodes there as a LeRobot dataset (new or empty folder; 10 fps, head camera)")
     p.add_argument("--out", type=out_stem, default=Path("eval/results/sort"), help="report stem (default eval/results/sort)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -42,9 +47,14 @@ def run(args: argparse.Namespace) -> int:
 
     from lfd.eval.report import write_report
     from lfd.eval.sort import markdown, run_trials
+    from lfd.fileio import check_out_dir
+
+    if args.record is not None:
+        check_out_dir(args.record, "--record")
 
     rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress,
-                      rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir))
+                      rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
+                      record_root=None if args.record is None else str(args.record))
     cmd = shlex.join(["lfd", "eval", "sort", "--scene", *args.scene, "--method", *args.method, "--by", *args.by,
                       "--trials", str(args.trials), "--seed", str(args.seed), "--bricks", str(args.bricks),
                       "--out", str(args.out)])

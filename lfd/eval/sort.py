@@ -50,6 +50,7 @@ class _Trial:
         from lfd.sim.bricks import GRIP_KP, GRIP_KV, ROBOT_BASE, make_sort_scene
         from lfd.sim.panda import PandaController
         from lfd.sim.render import CameraRenderer
+        from lfd.sim.robots import PANDA_PREFIX
 
         self.scene = make_sort_scene(level, seed, n_bricks)
         self.m, self.d = self.scene.model, self.scene.data
@@ -59,6 +60,8 @@ class _Trial:
         self.cal, self.noise, self.seed, self.frame = calibration, noise, seed, 0
         self.ids = {b.name: self.m.body(b.name).id for b in self.scene.bricks}
         self.drops = Counter()       # the robot's own count of what it has put in each bin (its drop spot)
+        self.fingers = [self.m.joint(f"{PANDA_PREFIX}finger_joint{i}").qposadr[0] for i in (1, 2)]
+        self.record = None           # a lfd.eval.sort_record.SortRecorder
 
     def observe(self):
         from lfd.perception.bricks import perceive_bricks
@@ -87,8 +90,10 @@ class _Trial:
         from lfd.policies.sort_primitives import run_waypoints
         from lfd.sim.bricks import settle
 
-        ok = run_waypoints(self.arm, self.ctl, self.m, self.d, waypoints)
-        settle(self.m, self.d, list(self.ids.values()), max_s=self.d.time + SETTLE_S)
+        rec = self.record
+        ok = run_waypoints(self.arm, self.ctl, self.m, self.d, waypoints, on_step=None if rec is None else rec.step)
+        hold = None if rec is None else (lambda: rec.step(self.ctl.q, self.d.ctrl[self.ctl.grip_act] / 255.0))
+        settle(self.m, self.d, list(self.ids.values()), max_s=self.d.time + SETTLE_S, on_step=hold)
         return ok
 
 
@@ -277,24 +282,53 @@ def density(trial: _Trial) -> float:
     return len(trial.scene.bricks) / float(w * h)
 
 
+def _row(trial: _Trial, level: str, method: str, key: str, seed: int, counts: Counter, occupancy: float,
+         sim_s: float) -> dict:
+    """The trial's Table I counts, from the simulator's truth at its end."""
+    from lfd.sim.bricks import TABLE_HEIGHT
+
+    final = trial.in_bins()
+    truth = {b.name: b for b in trial.scene.bricks}
+    right = sum(final.get(n) == SORT_KEYS[key][b.colour if key == "colour" else b.studs] for n, b in truth.items())
+    fallen = sum(trial.d.xpos[i][2] < TABLE_HEIGHT - 0.05 for i in trial.ids.values())
+    row = {"level": level, "method": method, "by": key, "seed": seed, "bricks": len(truth),
+           "failed_grasps": counts["failed_grasps"], "double_same": counts["double_same"],
+           "double_different": counts["double_different"], "failed_pickups": len(truth) - len(final),
+           "fallen": int(fallen), "sorted": int(right), "wrong_bin": len(final) - int(right), "picks": counts["picks"],
+           "spreads": counts["spreads"], "tumbles": counts["tumbles"], "density": round(occupancy, 1),
+           "sim_s": round(sim_s, 2)}
+    row["total_failures"] = row["failed_grasps"] + row["double_same"] + row["double_different"] + row["failed_pickups"]
+    row["sim_s_per_brick"] = round(row["sim_s"] / max(len(final), 1), 2)
+    return row
+
+
+def _rerun(rrd: str | None, method: str):
+    if rrd is None:
+        return None
+    from lfd.sim.bricks import TABLE_HEIGHT
+    from lfd.viz.recorder import TrialRecorder
+
+    rec = TrialRecorder(rrd, f"lfd-sort-{method}")
+    rec.rec.log("world/table", rec.rr.Boxes3D(centers=[[0.45, 0.0, TABLE_HEIGHT - 0.01]], half_sizes=[[0.5, 0.55, 0.01]],
+                                              colors=[(130, 128, 122)]), static=True)
+    return rec
+
+
 def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, calibration=None, noise=None,
-              rrd: str | None = None) -> dict:
+              rrd: str | None = None, record=None) -> dict:
     """One trial; returns its Table I counts (see the module's docstring); `rrd`: a rerun recording
-    of every perception (points by region state, bricks) and action, and the counts."""
-    from lfd.sim.bricks import HEAD_CAMERA, TABLE_HEIGHT
+    of every perception (points by region state, bricks) and action, and the counts; `record`: a
+    `lfd.eval.sort_record.SortRecorder` that gets the trial as one LeRobot episode."""
+    from lfd.sim.bricks import HEAD_CAMERA
     from lfd.sim.calibration import calibrate_sensor
     from lfd.sim.depth_noise import load_depth_noise
 
     trial = _Trial(level, seed, n_bricks, calibration or calibrate_sensor(HEAD_CAMERA), noise or load_depth_noise("default"))
     counts, memory, t0 = Counter(), _Memory(), trial.d.time
-    occupancy = density(trial)
-    rec = None
-    if rrd is not None:
-        from lfd.viz.recorder import TrialRecorder
-
-        rec = TrialRecorder(rrd, f"lfd-sort-{method}")
-        rec.rec.log("world/table", rec.rr.Boxes3D(centers=[[0.45, 0.0, TABLE_HEIGHT - 0.01]], half_sizes=[[0.5, 0.55, 0.01]],
-                                                  colors=[(130, 128, 122)]), static=True)
+    occupancy, rec = density(trial), _rerun(rrd, method)
+    if record is not None:
+        trial.record = record
+        record.begin(trial, f"sort the bricks by {key} into their bins")
     for k in range(MAX_ACTIONS_PER_BRICK * n_bricks):
         seen = _on_table(trial.observe())
         grasps = _grasps(seen, method)
@@ -311,22 +345,12 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
         if reached:
             counts["picks"] += 1
             _score_pick(trial, before, counts)
-    final = trial.in_bins()
-    truth = {b.name: b for b in trial.scene.bricks}
-    right = sum(final.get(n) == SORT_KEYS[key][b.colour if key == "colour" else b.studs] for n, b in truth.items())
-    fallen = sum(trial.d.xpos[i][2] < TABLE_HEIGHT - 0.05 for i in trial.ids.values())
-    unsorted = len(truth) - len(final)
-    row = {"level": level, "method": method, "by": key, "seed": seed, "bricks": len(truth),
-           "failed_grasps": counts["failed_grasps"], "double_same": counts["double_same"],
-           "double_different": counts["double_different"], "failed_pickups": unsorted, "fallen": int(fallen),
-           "sorted": int(right), "wrong_bin": len(final) - int(right), "picks": counts["picks"],
-           "spreads": counts["spreads"], "tumbles": counts["tumbles"], "density": round(occupancy, 1),
-           "sim_s": round(trial.d.time - t0, 2)}
-    row["total_failures"] = row["failed_grasps"] + row["double_same"] + row["double_different"] + row["failed_pickups"]
-    row["sim_s_per_brick"] = round(row["sim_s"] / max(len(final), 1), 2)
+    row = _row(trial, level, method, key, seed, counts, occupancy, trial.d.time - t0)
     trial.renderer.close()
     if rec is not None:
         rec.close(row)
+    if record is not None:
+        record.end(row)
     return row
 
 
@@ -337,9 +361,10 @@ COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups",
 
 
 def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24, progress: bool = True,
-               rerun_dir: str | None = None) -> list[dict]:
+               rerun_dir: str | None = None, record_root: str | None = None) -> list[dict]:
     """Every (level, method, key) over seeds seed..seed+trials-1: the same scenes for both methods;
-    with `rerun_dir` one sort_<level>_<method>_<key>_<seed>.rrd per trial."""
+    with `rerun_dir` one sort_<level>_<method>_<key>_<seed>.rrd per trial; with `record_root` the
+    trials as a LeRobot dataset there (`lfd.eval.sort_record`)."""
     from tqdm import tqdm
 
     from lfd.sim.bricks import HEAD_CAMERA
@@ -351,8 +376,16 @@ def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24
     def rrd(lv, m, k, s):
         return None if rerun_dir is None else str(Path(rerun_dir) / f"sort_{lv}_{m}_{k}_{s}.rrd")
 
-    return [run_trial(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s))
+    record = None
+    if record_root is not None:
+        from lfd.eval.sort_record import SortRecorder
+
+        record = SortRecorder(record_root)
+    rows = [run_trial(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s), record)
             for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
+    if record is not None:
+        record.close()
+    return rows
 
 
 def markdown(rows: list[dict]) -> str:

@@ -222,9 +222,11 @@ def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Wayp
             Waypoint(np.r_[b[:2], table_z + APPROACH_Z], R, g, 40, "tumble-up"), park(table_z)]
 
 
-def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.003) -> bool:
+def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.003,
+                  on_step=None) -> bool:
     """Execute waypoints on the simulated Panda (IK on the robot's own kinematics, `arm`); the
-    whole list is planned first: False when a segment cannot be reached, and then nothing moves."""
+    whole list is planned first: False when a segment cannot be reached, and then nothing moves.
+    `on_step(q_target, grip)`: called after every control step (a recorder)."""
     import mujoco
 
     from lfd.policies.cvrzs_pick import joint_segment, line_segment
@@ -247,4 +249,6 @@ def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: in
             ctl.command(qi, g)
             for _ in range(substeps):
                 mujoco.mj_step(model, data)
+            if on_step is not None:
+                on_step(qi, g)
     return True

@@ -196,14 +196,17 @@ class SortScene:
     settle_s: float = 0.0
 
 
-def settle(model, data, bodies: list[int], max_s: float = 3.0, speed: float = 0.002) -> float:
-    """Step until every body in `bodies` moves slower than `speed` m/s (checked every 10 ms)."""
+def settle(model, data, bodies: list[int], max_s: float = 3.0, speed: float = 0.002, on_step=None) -> float:
+    """Step until every body in `bodies` moves slower than `speed` m/s (checked every 10 ms, when
+    `on_step()` is called too)."""
     import mujoco
 
     steps = max(1, int(round(0.01 / model.opt.timestep)))
     while data.time < max_s:
         for _ in range(steps):
             mujoco.mj_step(model, data)
+        if on_step is not None:
+            on_step()
         v = np.array([np.linalg.norm(data.cvel[b][3:]) for b in bodies])
         if data.time > 0.1 and v.max() < speed:
             break

@@ -33,3 +33,25 @@ def test_the_scene_has_no_weld_or_connect_constraint():
     scene = make_sort_scene("cluttered", seed=0, n=4)
     kinds = {int(t) for t in scene.model.eq_type}
     assert not kinds & {int(mujoco.mjtEq.mjEQ_WELD), int(mujoco.mjtEq.mjEQ_CONNECT)}   # the Panda's finger coupling only
+
+
+@pytest.mark.slow
+def test_recorded_trials_are_a_lerobot_dataset_with_their_counts(tmp_path):
+    import json
+
+    from lfd.datasets.local import open_dataset
+    from lfd.eval.sort import run_trials
+    from lfd.eval.sort_record import CAMERA, FPS, IMAGE_SIZE, META_FILE
+
+    root = tmp_path / "sort_ds"
+    rows = run_trials(["cluttered"], ["ours"], ["colour"], trials=1, seed=3, n_bricks=3, progress=False,
+                      record_root=str(root))
+    ds = open_dataset(root)
+    assert ds.meta.total_episodes == 1 and ds.fps == FPS
+    assert abs(ds.meta.total_frames - rows[0]["sim_s"] * FPS) <= 2          # a frame every 0.1 s of the trial
+    frame = ds[ds.meta.total_frames // 2]
+    assert frame["observation.state"].shape == (9,) and frame["action"].shape == (8,)
+    assert tuple(frame[CAMERA].shape) == (3, IMAGE_SIZE[1], IMAGE_SIZE[0])
+    meta = json.loads((root / META_FILE).read_text())
+    assert meta["trials"][0]["sorted"] == rows[0]["sorted"] and meta["trials"][0]["episode_index"] == 0
+    assert not list(tmp_path.glob(".*partial*"))

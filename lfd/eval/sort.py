@@ -381,8 +381,13 @@ def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24
         from lfd.eval.sort_record import SortRecorder
 
         record = SortRecorder(record_root)
-    rows = [run_trial(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s), record)
-            for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
+    try:
+        rows = [run_trial(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s), record)
+                for lv, m, k, s in tqdm(jobs, desc="trials", disable=not progress)]
+    except BaseException:
+        if record is not None:       # nothing half-written: the partial dataset goes
+            record.discard()
+        raise
     if record is not None:
         record.close()
     return rows

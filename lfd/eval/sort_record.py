@@ -70,6 +70,9 @@ class SortRecorder:
         self.rows.append({**row, "episode_index": self.ds.meta.total_episodes - 1})
         self.trial = None
 
+    def discard(self) -> None:
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
     def close(self) -> Path:
         from lfd.fileio import publish
 
@@ -77,6 +80,6 @@ class SortRecorder:
             self.ds.finalize()
             (self.tmp / META_FILE).write_text(json.dumps({"fps": FPS, "trials": self.rows}, indent=1) + "\n")
         except Exception:
-            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.discard()
             raise
         return publish(self.tmp, self.out)

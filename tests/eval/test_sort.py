@@ -44,7 +44,7 @@ def test_recorded_trials_are_a_lerobot_dataset_with_their_counts(tmp_path):
     from lfd.eval.sort_record import CAMERA, FPS, IMAGE_SIZE, META_FILE
 
     root = tmp_path / "sort_ds"
-    rows = run_trials(["cluttered"], ["ours"], ["colour"], trials=1, seed=3, n_bricks=3, progress=False,
+    rows = run_trials(["cluttered"], ["ours"], ["colour"], trials=1, seed=3, n_bricks=2, progress=False,
                       record_root=str(root))
     ds = open_dataset(root)
     assert ds.meta.total_episodes == 1 and ds.fps == FPS

@@ -198,8 +198,9 @@ def spread(region, bricks, table_z: float, prefer=(), points=None) -> list[Waypo
 
 
 def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Waypoint]:
-    """A sweep through the region's highest point at the height of the second layer, along the
-    axis (x or y) in which the region's bricks around that point extend less."""
+    """A sweep through the region's highest point, the fingertips above the first layer, along the
+    axis (x or y) in which the region's bricks around that point extend less, towards the middle
+    of the sorting area; then the arm parks out of view."""
     top = max(region.bricks, key=lambda k: bricks[k].top)
     p = np.asarray(bricks[top].centre[:2], float)
     if axis is None:

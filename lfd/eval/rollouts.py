@@ -47,17 +47,23 @@ class RolloutJob:
     max_steps: int | None = None
 
 
+def robot_features(cameras: dict[str, tuple[int, int]] | None = None) -> dict:
+    """The Panda's episode features: `observation.state` (9 joints), `action` (8) and one
+    `observation.images.<name>` video per camera (name -> (width, height))."""
+    feats = {"observation.state": {"dtype": "float32", "shape": (len(S.STATE_NAMES),), "names": list(S.STATE_NAMES)},
+             "action": {"dtype": "float32", "shape": (len(S.ACTION_NAMES),), "names": list(S.ACTION_NAMES)}}
+    for cam, (w, h) in (cameras or {}).items():
+        feats[f"observation.images.{cam}"] = {"dtype": "video", "shape": (h, w, 3), "names": ["height", "width", "channels"]}
+    return feats
+
+
 def _features(job: RolloutJob, cameras: dict[str, tuple[int, int]]) -> dict:
     from lfd.policies.scene_state import POUR_SCENE_NAMES
 
-    feats = {"observation.state": {"dtype": "float32", "shape": (len(S.STATE_NAMES),), "names": list(S.STATE_NAMES)},
-             "action": {"dtype": "float32", "shape": (len(S.ACTION_NAMES),), "names": list(S.ACTION_NAMES)}}
+    cam = CAMERAS[job.task]
+    feats = robot_features({cam: cameras[cam]} if job.images else None)
     if job.env_state:
         feats[ENV_STATE] = {"dtype": "float32", "shape": (len(POUR_SCENE_NAMES),), "names": POUR_SCENE_NAMES}
-    if job.images:
-        cam = CAMERAS[job.task]
-        w, h = cameras[cam]
-        feats[f"observation.images.{cam}"] = {"dtype": "video", "shape": (h, w, 3), "names": ["height", "width", "channels"]}
     return feats
 
 

@@ -50,7 +50,6 @@ class _Trial:
         from lfd.sim.bricks import GRIP_KP, GRIP_KV, ROBOT_BASE, make_sort_scene
         from lfd.sim.panda import PandaController
         from lfd.sim.render import CameraRenderer
-        from lfd.sim.robots import PANDA_PREFIX
 
         self.scene = make_sort_scene(level, seed, n_bricks)
         self.m, self.d = self.scene.model, self.scene.data
@@ -60,7 +59,6 @@ class _Trial:
         self.cal, self.noise, self.seed, self.frame = calibration, noise, seed, 0
         self.ids = {b.name: self.m.body(b.name).id for b in self.scene.bricks}
         self.drops = Counter()       # the robot's own count of what it has put in each bin (its drop spot)
-        self.fingers = [self.m.joint(f"{PANDA_PREFIX}finger_joint{i}").qposadr[0] for i in (1, 2)]
         self.record = None           # a lfd.eval.sort_record.SortRecorder
 
     def observe(self):
@@ -75,14 +73,14 @@ class _Trial:
     def in_bins(self) -> dict[str, str]:
         """Truth: brick name -> the bin it lies in (inside its walls, on its floor or on other bricks
         there, below the height of a brick held over it)."""
-        from lfd.sim.bricks import BIN_HALF, BIN_WALL, TABLE_HEIGHT
+        from lfd.sim.bricks import BIN_WALL, TABLE_HEIGHT
 
         out = {}
         for name, i in self.ids.items():
             p = self.d.xpos[i]
-            for b, (x, y) in BINS.items():
-                if abs(p[0] - x) < BIN_HALF[0] and abs(p[1] - y) < BIN_HALF[1] and p[2] < TABLE_HEIGHT + BIN_WALL[1] + 0.04:
-                    out[name] = b
+            b = _bin_at(p, margin=0.0)
+            if b is not None and p[2] < TABLE_HEIGHT + BIN_WALL[1] + 0.04:
+                out[name] = b
         return out
 
     def run(self, waypoints) -> bool:
@@ -106,16 +104,18 @@ def _bin_for(brick, key: str) -> str:
     return SORT_KEYS["length"][studs]
 
 
-def _in_a_bin(xy, margin: float = 0.02) -> bool:
-    """Whether a point lies over a bin (the bins stand at known places, as in the seed)."""
+def _bin_at(xy, margin: float = 0.02) -> str | None:
+    """The bin a point lies over, within `margin` of its walls (the bins stand at known places, as
+    in the seed); None over none.  The last such bin, where margins overlap."""
     from lfd.sim.bricks import BIN_HALF
 
-    return any(abs(xy[0] - x) < BIN_HALF[0] + margin and abs(xy[1] - y) < BIN_HALF[1] + margin for x, y in BINS.values())
+    over = [b for b, (x, y) in BINS.items() if abs(xy[0] - x) < BIN_HALF[0] + margin and abs(xy[1] - y) < BIN_HALF[1] + margin]
+    return over[-1] if over else None
 
 
 def _on_table(seen):
     """The perceived scene without what lies in the bins (sorted bricks stay in view)."""
-    keep = [k for k, b in enumerate(seen.bricks) if not _in_a_bin(b.centre[:2])]
+    keep = [k for k, b in enumerate(seen.bricks) if _bin_at(b.centre[:2]) is None]
     index = {k: i for i, k in enumerate(keep)}
     seen.bricks = [seen.bricks[k] for k in keep]
     regions = []
@@ -201,8 +201,8 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
     free_ks = [k for k in ok if free(seen.bricks[k], k)]
     if free_ks:
         return "pick", seen.bricks[min(free_ks, key=lambda k: order.index(state[k]))]
-    for region in sorted(seen.regions, key=lambda r: -order.index(r.state)):
-        members = [seen.bricks[k] for k in ok if seen.bricks[k].region == seen.regions.index(region)]
+    for r, region in sorted(enumerate(seen.regions), key=lambda e: -order.index(e[1].state)):
+        members = [seen.bricks[k] for k in ok if seen.bricks[k].region == r]
         if not members:
             continue
         alone = len(region.bricks) == 1 and members[0].studs      # on its side, or tilted: pushing will not help
@@ -219,7 +219,7 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
 
     if action == "pick":
         b = _bin_for(target, key)
-        yaw = grasps.get(next(k for k, b in enumerate(seen.bricks) if b is target))
+        yaw = grasps.get(next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target))
         wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
                          open_grip=trial.ctl.grip_for(grasp_width(target)))
         ok = trial.run(wps)

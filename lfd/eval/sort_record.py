@@ -34,16 +34,13 @@ class SortRecorder:
         import datasets
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-        from lfd.envs import spec as S
+        from lfd.eval.rollouts import robot_features
         from lfd.fileio import check_out_dir, partial_path
 
         self.out = Path(out)
         check_out_dir(self.out)
         self.tmp = partial_path(self.out)
-        w, h = IMAGE_SIZE
-        features = {"observation.state": {"dtype": "float32", "shape": (len(S.STATE_NAMES),), "names": list(S.STATE_NAMES)},
-                    "action": {"dtype": "float32", "shape": (len(S.ACTION_NAMES),), "names": list(S.ACTION_NAMES)},
-                    CAMERA: {"dtype": "video", "shape": (h, w, 3), "names": ["height", "width", "channels"]}}
+        features = robot_features({"head": IMAGE_SIZE})
         datasets.disable_progress_bars()
         self.ds = LeRobotDataset.create(repo_id, fps=FPS, features=features, root=self.tmp, robot_type="franka_panda",
                                         use_videos=True, video_backend="pyav")
@@ -60,7 +57,7 @@ class SortRecorder:
         if t.d.time + 1e-9 < self.next_t:
             return
         self.next_t += 1.0 / FPS
-        state = t.d.qpos[np.r_[t.ctl.chain.qpos_adr, t.fingers]].astype(np.float32)
+        state = t.d.qpos[np.r_[t.ctl.chain.qpos_adr, t.ctl.finger_adr]].astype(np.float32)
         image = cv2.resize(t.renderer.rgb(t.d), IMAGE_SIZE, interpolation=cv2.INTER_AREA)
         self.ds.add_frame({"observation.state": state, "action": np.r_[q_target, grip].astype(np.float32),
                            CAMERA: image, "task": self.task})

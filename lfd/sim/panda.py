@@ -86,6 +86,7 @@ class PandaController:
         self.chain = IkChain.from_joints(model, list(ARM_JOINTS), HAND_BODY, TCP_OFFSET)
         self.arm_act = np.array([model.actuator(j).id for j in ARM_JOINTS])
         self.grip_act = model.actuator(GRIPPER_ACTUATOR).id
+        self.finger_adr = np.array([model.joint(f"{PANDA_PREFIX}finger_joint{i}").qposadr[0] for i in (1, 2)])
         self._scratch = mujoco.MjData(model)
         self.q = data.qpos[self.chain.qpos_adr].copy()
         self.q_rest = 0.5 * (self.chain.lower + self.chain.upper)   # mid-range: farthest from the limits
@@ -119,8 +120,7 @@ class PandaController:
 
     def opening(self) -> float:
         """Current distance between the fingers, metres."""
-        return float(2 * np.mean([self.data.qpos[self.model.joint(f"{PANDA_PREFIX}finger_joint{i}").qposadr[0]]
-                                  for i in (1, 2)]))
+        return float(2 * np.mean(self.data.qpos[self.finger_adr]))
 
 
 DROP_STEPS = 5   # control steps without both fingers on the body: a drop, not contact chatter

@@ -92,6 +92,17 @@ def repo_id(text: str) -> str:
     return text
 
 
+HAND_YAW_HELP = ("pour planners: keep one hand yaw (+1 or -1) in every scene; default 0, whichever the IK "
+                 "tracks best per scene.  The yaws differ by half a turn of the wrist: a rollout "
+                 "demonstrator with one yaw gives a learned policy one mode to learn")
+
+
+def hand_yaw(text: str) -> int:
+    if text not in ("+1", "1", "-1", "0"):
+        raise argparse.ArgumentTypeError(f"{text!r}: choose +1 or -1 (or 0: either yaw, per scene)")
+    return int(text)
+
+
 def device(text: str) -> str:
     """cpu, cuda or cuda:N; cuda only where torch sees a GPU (checked when asked for)."""
     if text == "cpu":

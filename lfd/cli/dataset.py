@@ -17,7 +17,8 @@ from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
 from lfd.errors import LfdUserError
-from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, demo_input, integer, out_dir, real, repo_id
+from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, demo_input, hand_yaw, integer, out_dir, real,
+                          repo_id)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -70,6 +71,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     _register_rollouts(s)
 
+    m = s.add_parser("merge", help="rollout datasets (seed ranges, machines) into one",
+                     description="Merge rollout datasets of `lfd dataset rollouts` (the same task, --images and "
+                                 "--env-state) with lerobot's aggregate_datasets; the calibration and "
+                                 "meta/lfd_rollouts.json follow the episodes.\n\n  lfd dataset merge "
+                                 "outputs/rollouts/a outputs/rollouts/b --out outputs/rollouts/ab",
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    m.add_argument("roots", nargs="+", type=Path, help="rollout dataset roots, in the order their episodes go")
+    m.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
+    m.add_argument("--no-progress", action="store_true", help="no progress bar")
+    m.set_defaults(func=run_merge)
+
     i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
     i.add_argument("root", type=Path)
     i.add_argument("--json", action="store_true", help="machine-readable output")
@@ -95,6 +107,7 @@ def _register_rollouts(s: argparse._SubParsersAction) -> None:
     r.add_argument("--env-state", action="store_true",
                    help="pour: record the containers perceived in the first frame as observation.environment_state")
     r.add_argument("--only-successful", action="store_true", help="keep the successful episodes only")
+    r.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
     r.add_argument("--max-steps", type=integer(1, 100_000), default=None, help="control steps before a scene is cut")
     r.add_argument("--repo-id", type=repo_id, default="lfd/rollouts", help="dataset name (default lfd/rollouts)")
     r.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
@@ -152,10 +165,19 @@ def run_rollouts(args) -> int:
 
     job = RolloutJob(args.task, args.policy, args.episodes, args.seed,
                      None if args.from_dataset is None else str(args.from_dataset), args.episode, args.images,
-                     args.env_state, args.only_successful, args.repo_id, args.max_steps)
+                     args.env_state, args.only_successful, args.repo_id, args.max_steps, args.hand_yaw)
     doc = write_rollouts(job, args.out, progress=not args.no_progress)
     print(f"dataset {args.out}: {doc['kept']} episodes kept of {len(doc['episodes'])} scenes "
           f"({doc['success_rate']:.0%} successful)")
+    return 0
+
+
+def run_merge(args) -> int:
+    from lfd.datasets.merge import merge_rollouts
+
+    doc = merge_rollouts(args.roots, args.out, progress=not args.no_progress)
+    print(f"dataset {args.out}: {doc['kept']} episodes from {len(args.roots)} rollout datasets "
+          f"({len(doc['episodes'])} scenes, {doc['success_rate']:.0%} successful)")
     return 0
 
 

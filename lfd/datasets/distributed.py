@@ -210,7 +210,7 @@ def _stat_array(value, feature: dict, stat: str):
     return value
 
 
-def _restat(root: Path) -> None:
+def restat(root: Path) -> None:
     """meta/stats.json again from the merged episodes' own stats, in episode order, as lerobot's
     writer aggregates them.  lerobot 0.6.1's aggregate_datasets shifts each episode's stats of
     index, episode_index and task_index but aggregates the dataset's from the sources' unshifted
@@ -236,7 +236,7 @@ def _restat(root: Path) -> None:
 
 
 @contextlib.contextmanager
-def _no_bars(off: bool):
+def no_bars(off: bool):
     """lerobot's own tqdm bars of the aggregation ("Copy data and videos"), off with ours."""
     import functools
     import types
@@ -264,9 +264,9 @@ def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, pro
     import av
 
     av.logging.set_libav_level(av.logging.ERROR)   # not FFmpeg's "moving the moov atom" per file
-    with hub_offline(), _no_bars(not progress):
+    with hub_offline(), no_bars(not progress):
         aggregate_datasets([plan["repo_id"]] * len(dirs), plan["repo_id"], roots=dirs, aggr_root=tmp)
-    _restat(tmp)
+    restat(tmp)
     report = []
     for d in dirs:
         for row in json.loads((d / BUILD_FILE).read_text())["report"]:

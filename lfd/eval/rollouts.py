@@ -45,6 +45,7 @@ class RolloutJob:
     only_successful: bool = False
     repo_id: str = "lfd/rollouts"
     max_steps: int | None = None
+    hand_yaw: int = 0                 # pour planners: one hand yaw in every scene (PolicyOptions.hand_yaw)
 
 
 def robot_features(cameras: dict[str, tuple[int, int]] | None = None) -> dict:
@@ -158,7 +159,8 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
                        "kept": kept, "episode_index": ds.meta.total_episodes - 1 if kept else None})
         buf.frames = []
 
-    opts = PolicyOptions(datasets=(job.from_dataset,) if job.from_dataset else (), episode=job.episode)
+    opts = PolicyOptions(datasets=(job.from_dataset,) if job.from_dataset else (), episode=job.episode,
+                         hand_yaw=job.hand_yaw)
     try:
         run_trials(job.task, job.policy, [Episode(job.seed + i) for i in range(job.episodes)], opts,
                    env_kwargs=env_kwargs, meter_kwargs=meter_kwargs, progress=progress, on_trial=keep, collect=buf,

@@ -51,6 +51,7 @@ class PolicyOptions:
     cvrzs: Path | None = None
     checkpoint: Path | None = None      # lerobot: a `pretrained_model` folder of lerobot-train
     device: str = "cpu"
+    hand_yaw: int = 0                   # pour planners: +1 or -1 keeps that hand yaw in every scene; 0: either
 
     def need(self, field: str, flag: str, why: str):
         value = getattr(self, field)

@@ -7,7 +7,10 @@
 Both look once: at reset they perceive the live RGB-D frame with the calibrated camera (container
 cylinders, lfd.policies.pour.observe), plan every grasp candidate (lfd.policies.pour.PourPolicy),
 keep the one whose path the arm's IK tracks best (position weighted over tilt, judged on every 3rd
-tick), and then stream its joint targets, one per demo frame.
+tick), and then stream its joint targets, one per demo frame.  `hand_yaw` (+1 or -1) keeps the
+candidates of that hand yaw only: the two yaws differ by half a turn of the wrist, so a demonstrator
+that takes either per scene gives a learned policy two modes to average (`lfd dataset rollouts
+--hand-yaw`).
 """
 
 from __future__ import annotations
@@ -43,10 +46,12 @@ class PourReport:
 class PourPlanner:
     camera_every = 0
 
-    def __init__(self, env_info: EnvInfo, demo, library: list | None = None) -> None:
+    def __init__(self, env_info: EnvInfo, demo, library: list | None = None, hand_yaw: int = 0) -> None:
         from lfd.policies.arm import ArmKinematics
 
-        self.env_info, self.demo, self.library = env_info, demo, library
+        if hand_yaw not in (-1, 0, 1):
+            raise LfdUserError(f"--hand-yaw {hand_yaw}: choose +1 or -1 (or 0: either, per scene)")
+        self.env_info, self.demo, self.library, self.hand_yaw = env_info, demo, library, hand_yaw
         self.arm = ArmKinematics(env_info.robot_base)
         self._marks: list = []
         self._ik = None
@@ -70,6 +75,8 @@ class PourPlanner:
         except ValueError as exc:   # fewer than two containers seen
             self._report.error = str(exc)
             return
+        if self.hand_yaw:
+            plans = [p for p in plans if p.grasp.endswith(f"yaw{self.hand_yaw:+d}")]
         q0, fingers = obs[S.AGENT_POS][:S.ARM_JOINTS], obs[S.AGENT_POS][S.ARM_JOINTS:]
         best = min(plans, key=lambda p: self.arm.plan(p.tcp[::3], q0, fingers, rot_weight=ROT_WEIGHT).worst)
         self._plan, self._ik = best, self.arm.plan(best.tcp, q0, fingers, rot_weight=ROT_WEIGHT)
@@ -126,11 +133,12 @@ def _demos(opts: PolicyOptions) -> list:
 @register_policy("replay", ("pour",), "align the demo's first frame to the live scene and replay its actions "
                  "(thesis §6.2-6.3); --dataset: the demo")
 def make_replay(env_info: EnvInfo, opts: PolicyOptions) -> PourPlanner:
-    return PourPlanner(env_info, _demos(PolicyOptions(datasets=opts.datasets[:1], episode=opts.episode))[0])
+    return PourPlanner(env_info, _demos(PolicyOptions(datasets=opts.datasets[:1], episode=opts.episode))[0],
+                       hand_yaw=opts.hand_yaw)
 
 
 @register_policy("dinobot", ("pour",), "DINOBot-style baseline (§5): retrieve the most similar demo among "
                  "--dataset ..., replay it relative to the grasped object")
 def make_dinobot(env_info: EnvInfo, opts: PolicyOptions) -> PourPlanner:
     library = _demos(opts)
-    return PourPlanner(env_info, library[0], library=library)
+    return PourPlanner(env_info, library[0], library=library, hand_yaw=opts.hand_yaw)

@@ -125,3 +125,41 @@ def test_an_image_act_trained_on_rollouts_runs_in_lerobot_eval(rollouts, tmp_pat
     info = json.loads((ev / "eval_info.json").read_text())
     assert info["overall"]["n_episodes"] == 2
     assert info["per_task"][0]["task_group"] == "lfd" and len(info["per_task"][0]["metrics"]["successes"]) == 2
+
+
+def test_merged_rollouts_keep_every_episode_and_its_origin(rollouts, pour_dataset, tmp_path, capsys):
+    """Another seed range (one hand yaw) merged after the fixture's: lerobot's aggregation, the
+    episodes' frames unchanged, lfd's record and calibration in the new episode order."""
+    import numpy as np
+
+    from lfd.datasets.calibration import read_dataset_calibration
+    from lfd.datasets.local import open_dataset
+
+    more = tmp_path / "more"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--hand-yaw", "+1", "--episodes", "1", "--seed", "5", "--max-steps", "40", "--images", "--env-state",
+                 "--out", str(more), "--no-progress"]) == 0
+    merged = tmp_path / "merged"
+    assert main(["dataset", "merge", str(rollouts), str(more), "--out", str(merged), "--no-progress"]) == 0
+    ds, a, b = open_dataset(merged), open_dataset(rollouts), open_dataset(more)
+    assert ds.meta.total_episodes == 3 and ds.meta.total_frames == 120
+    col = lambda d, k: np.asarray(d.hf_dataset.with_format("numpy")[k][:])  # noqa: E731
+    for key in ("observation.state", "action", "observation.environment_state"):
+        assert np.array_equal(col(ds, key), np.concatenate([col(a, key), col(b, key)]))
+    assert list(col(ds, "episode_index")) == [0] * 40 + [1] * 40 + [2] * 40
+    doc = json.loads((merged / "meta" / "lfd_rollouts.json").read_text())
+    assert [(e["seed"], e["episode_index"], e["source"]) for e in doc["episodes"]] == [(3, 0, 0), (4, 1, 0), (5, 2, 1)]
+    assert [m["job"]["hand_yaw"] for m in doc["merged_from"]] == [0, 1] and doc["kept"] == 3
+    assert read_dataset_calibration(merged, 2)["front"].width == read_dataset_calibration(more, 0)["front"].width
+    assert main(["dataset", "validate", str(merged)]) == 0
+    blind = tmp_path / "blind"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--episodes", "1", "--max-steps", "5", "--out", str(blind), "--no-progress"]) == 0
+    capsys.readouterr()
+    for argv, fragment in (([str(rollouts), str(blind)], "features differs from"),
+                           ([str(rollouts), str(rollouts)], "named twice"),
+                           ([str(rollouts), str(pour_dataset)], "not a rollout dataset")):
+        assert main(["dataset", "merge", *argv, "--out", str(tmp_path / "m2")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert fragment in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "m2").exists()

@@ -13,8 +13,9 @@ not reachable offline), no Hub, no wandb.  Inputs: a state-based policy reads ob
 and observation.environment_state (the containers perceived in the first frame); an image-based
 one reads observation.images.* and observation.state.  Writes OUT (lerobot's checkpoints),
 OUT/loss.png, OUT/lerobot_train.log and OUT/lfd_train.json (command, steps, CPU seconds of the
-run, losses).  --resume continues OUT from its last checkpoint.  Two processes on one machine:
-`accelerate launch --num_processes 2 $(which lerobot-train) ...` (the command in lfd_train.json).
+run, losses).  --resume continues OUT from its last checkpoint.  --processes 2 runs lerobot-train
+under `accelerate launch --multi_gpu --num_processes 2` (lerobot's own multi-process training,
+gloo on a CPU-only machine; the command is in lfd_train.json).
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=integer(1, 10_000_000), default=None, help="training steps (default: the recipe's)")
     p.add_argument("--batch-size", type=integer(1, 4096), default=None, help="samples per step")
     p.add_argument("--seed", type=SEED, default=None, help="lerobot-train's seed (default: the recipe's)")
+    p.add_argument("--processes", type=integer(1, 64), default=None,
+                   help="training processes under `accelerate launch` (default: the recipe's, 1)")
     p.add_argument("--out", type=out_dir, required=True, help="output folder (new or empty, or with --resume)")
     p.add_argument("--resume", action="store_true", help="continue OUT from its last checkpoint to --steps")
     p.add_argument("--quiet", action="store_true", help="do not echo lerobot-train's progress lines")
@@ -47,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
     from lfd.models.policy_train import PolicyRecipe, train_policy
 
     recipe = PolicyRecipe() if args.config is None else load_yaml(PolicyRecipe, args.config)
-    flags = {"type": args.type, "steps": args.steps, "batch_size": args.batch_size, "seed": args.seed}
+    flags = {"type": args.type, "steps": args.steps, "batch_size": args.batch_size, "seed": args.seed,
+             "processes": args.processes}
     try:
         recipe = dataclasses.replace(recipe, **{k: v for k, v in flags.items() if v is not None})
     except ValueError as exc:

@@ -46,6 +46,7 @@ class PourMetrics:
     dropped: bool                    # ... and then lost it with the gripper closed
     slip_mm: float                   # worst move of the source in the hand while held
     slip_deg: float
+    time_to_success_s: float | None = None      # first step with the success fraction in the target (s)
     curve: list = field(default_factory=list)   # fraction in the target every CURVE_EVERY steps
     curve_dt: float = 0.0
 
@@ -78,10 +79,14 @@ class PourMeter:
                         success and M.is_clean(final["spilled"]), poured, M.spillage(final["spilled"], self.n),
                         M.pouring_deviation(poured, self.expected) if acted else None, self._dtw(report) if acted else None,
                         role_ok, bool(info["grasp"]["ever_held"]), info["grasp"]["dropped_at"] is not None,
-                        info["grasp"]["slip_mm"], info["grasp"]["slip_deg"],
+                        info["grasp"]["slip_mm"], info["grasp"]["slip_deg"], self._time_to_success(fps),
                         M.pouring_curve([c["target"] for c in self.counts], self.n)[::CURVE_EVERY].round(4).tolist(),
                         CURVE_EVERY / fps)
         return success, "ok" if success else self._reason(report, role_ok, m), m
+
+    def _time_to_success(self, fps: float) -> float | None:
+        k = next((k for k, c in enumerate(self.counts) if M.is_success(c["target"], self.n)), None)
+        return None if k is None else round((k + 1) / fps, 3)
 
     def _role_ok(self, report) -> bool | None:
         xy = getattr(report, "source_xy", None)

@@ -7,7 +7,9 @@
 A recipe is the policy type, steps, batch size, seed and a mapping of further `lerobot-train`
 flags (`policy.dim_model: 128`, ...).  lfd adds what this machine needs: the dataset root read
 with pyav, no pretrained backbone (ImageNet weights are not reachable offline), CPU unless
-`device` says otherwise, no Hub, no wandb.  The command, its log, a loss curve (loss.png) and the
+`device` says otherwise, no Hub, no wandb; `processes` > 1 runs it under `accelerate launch` (data
+parallel, lerobot's own way: each process takes batch_size samples a step, so the effective batch
+is processes x batch_size).  The command, its log, a loss curve (loss.png) and the
 CPU time of the run (all processes) land in OUT; `resume=True` continues from OUT's last checkpoint.
 """
 
@@ -41,6 +43,7 @@ class PolicyRecipe:
     save_freq: int = field(default=1000, metadata={"range": (1, 10_000_000)})
     num_workers: int = field(default=0, metadata={"range": (0, 64)})
     device: str = "cpu"
+    processes: int = field(default=1, metadata={"range": (1, 64)})   # >1: `accelerate launch` of lerobot-train
     budget_cpu_min: float | None = None   # what the recipe is sized for (stated in results), not enforced
     lerobot: dict = field(default_factory=dict)   # more lerobot-train flags, without the leading --
 
@@ -79,13 +82,24 @@ def check_dataset(root: Path, policy_type: str) -> dict:
     return feats
 
 
+def _launcher(recipe: PolicyRecipe) -> list[str]:
+    """lerobot-train itself, or under lerobot's own multi-process way: `accelerate launch
+    --multi_gpu` (torchrun's processes; on a CPU-only machine accelerate joins them with gloo;
+    `--cpu` would run a single process)."""
+    train = _tool("lerobot-train")
+    if recipe.processes == 1:
+        return [train]
+    return [_tool("accelerate"), "launch", "--multi_gpu", "--num_machines=1", "--mixed_precision=no",
+            "--dynamo_backend=no", f"--num_processes={recipe.processes}", train]
+
+
 def command(recipe: PolicyRecipe, root: Path, out: Path, resume: bool) -> list[str]:
     """The lerobot-train command line for `recipe` on the dataset at `root`, writing OUT."""
     if resume:
         cfg = out / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
         if not cfg.is_file():
             raise LfdUserError(f"--resume: {out} has no checkpoint to continue ({cfg} missing); run without --resume")
-        return [_tool("lerobot-train"), f"--config_path={cfg}", "--resume=true", f"--steps={recipe.steps}"]
+        return [*_launcher(recipe), f"--config_path={cfg}", "--resume=true", f"--steps={recipe.steps}"]
     from lfd.datasets.local import repo_id_of
 
     flags = {"dataset.repo_id": repo_id_of(root), "dataset.root": str(root), "dataset.video_backend": "pyav",
@@ -98,7 +112,7 @@ def command(recipe: PolicyRecipe, root: Path, out: Path, resume: bool) -> list[s
     if recipe.type == "diffusion":
         flags.update({"policy.pretrained_backbone_weights": None, "policy.use_group_norm": True})
     flags.update(recipe.lerobot)
-    return [_tool("lerobot-train"), *(f"--{k}={_value(v)}" for k, v in flags.items())]
+    return [*_launcher(recipe), *(f"--{k}={_value(v)}" for k, v in flags.items())]
 
 
 def losses(log: str, log_freq: int, first_step: int = 0) -> list[tuple[int, float]]:

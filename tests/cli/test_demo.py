@@ -23,6 +23,11 @@ def test_demo_end_to_end(tmp_path, capsys, no_network):
     picks = list((out / "pick").glob("pick_*pen_*.rrd"))
     assert len(picks) == 1 and (out / "pick" / "pick.md").is_file() and "picking the pen" in printed
     assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(picks[0])], capture_output=True).returncode == 0
+    policy = out / "policy"                          # the loop in miniature: rollouts -> lerobot-train -> a trial
+    assert "[6/6] learning from the demo" in printed and (policy / "train" / "loss.png").is_file()
+    assert (policy / "rollouts" / "meta" / "lfd_rollouts.json").is_file()
+    trial, = policy.glob("pour_lerobot_*.rrd")
+    assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(trial)], capture_output=True).returncode == 0
 
 
 def test_demo_replaces_its_own_earlier_output(tmp_path):

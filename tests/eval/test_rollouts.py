@@ -163,3 +163,18 @@ def test_merged_rollouts_keep_every_episode_and_its_origin(rollouts, pour_datase
         err = capsys.readouterr().err.strip()
         assert fragment in err and len(err.splitlines()) == 1, err
     assert not (tmp_path / "m2").exists()
+
+
+@pytest.mark.slow
+def test_two_training_processes_through_accelerate(rollouts, tmp_path):
+    """lerobot's own multi-process training on CPU: `accelerate launch --num_processes 2` of lerobot-train."""
+    recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
+                     '"observation.environment_state": {"type": "ENV", "shape": [10]}}\n')
+    out = tmp_path / "two"
+    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--processes", "2",
+                 "--quiet"]) == 0
+    summary = json.loads((out / "lfd_train.json").read_text())
+    assert "accelerate launch" in summary["command"] and "--num_processes=2" in summary["command"]
+    log = (out / "lerobot_train.log").read_text()
+    assert "Effective batch size: 2 x 2 = 4" in log, log[-2000:]
+    assert summary["steps_done"] == 2 and (out / "checkpoints" / "last" / "pretrained_model" / "model.safetensors").is_file()

@@ -71,6 +71,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     _register_rollouts(s)
 
+    _register_merge(s)
+
+    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
+    i.add_argument("root", type=Path)
+    i.add_argument("--json", action="store_true", help="machine-readable output")
+    i.set_defaults(func=run_info)
+
+    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
+    v.add_argument("root", type=Path)
+    v.set_defaults(func=run_validate)
+
+
+def _register_merge(s: argparse._SubParsersAction) -> None:
     m = s.add_parser("merge", help="rollout datasets (seed ranges, machines) into one",
                      description="Merge rollout datasets of `lfd dataset rollouts` (the same task, --images and "
                                  "--env-state) with lerobot's aggregate_datasets; the calibration and "
@@ -81,15 +94,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
     m.set_defaults(func=run_merge)
-
-    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
-    i.add_argument("root", type=Path)
-    i.add_argument("--json", action="store_true", help="machine-readable output")
-    i.set_defaults(func=run_info)
-
-    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
-    v.add_argument("root", type=Path)
-    v.set_defaults(func=run_validate)
 
 
 def _register_rollouts(s: argparse._SubParsersAction) -> None:

@@ -105,5 +105,8 @@ def test_replay_pours_the_demo_and_every_piece_is_accounted_for(pour_dataset, tm
     assert t["success"] and t["clean"] and t["final"]["spilled"] == 0, t
     assert t["grasped"] and not t["dropped"], t
     assert t["dtw_m"] is not None and 0.0 <= t["dtw_m"] < 0.05
+    curve = t["curve"]                                         # the fraction in the target, every curve_dt
+    first = next(i for i, c in enumerate(curve) if c >= 0.75)
+    assert (first - 1) * t["curve_dt"] < t["time_to_success_s"] <= (first + 0.5) * t["curve_dt"], t
     md = (tmp_path / "pour_own.md").read_text()
     assert "Regenerate with:\n\n    lfd eval pour --dataset" in md and "| seed | success |" in md

@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import HAND_YAW_HELP, MAX_TRIALS, SEED, check_writable, device, hand_yaw, integer, out_dir, out_stem
+from lfd.cli.args import HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, check_writable, device, hand_yaw, integer, out_dir, out_stem
 
 MAX_EPISODES = MAX_TRIALS
 
@@ -40,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--target", help="pick: the object to ask for (default: drawn from each trial's seed)")
     p.add_argument("--checkpoint", type=Path, help="lerobot: a pretrained_model folder of lerobot-train")
     p.add_argument("--device", type=device, default="cpu", help="lerobot: torch device (default cpu)")
+    p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1,
+                   help="trials in parallel processes (each its own env and policy; default 1)")
     p.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None, help="control steps before a trial is cut (env default)")
     p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
@@ -97,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     _check(args)
     from lfd.cli.main import command_line
     from lfd.eval.report import trials_page, write_report
-    from lfd.eval.runner import Episode, run_trials
+    from lfd.eval.runner import Episode, run_trials_parallel
     from lfd.policies import PolicyOptions
 
     opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
@@ -106,8 +108,8 @@ def run(args: argparse.Namespace) -> int:
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
     env_kwargs, meter_kwargs = scene(args)
     episodes = [Episode(args.seed + i) for i in range(args.episodes)]
-    trials = run_trials(args.task, args.policy, episodes, opts, env_kwargs=env_kwargs, rerun_dir=args.rerun_dir,
-                        progress=not args.no_progress, meter_kwargs=meter_kwargs)
+    trials = run_trials_parallel(args.task, args.policy, episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
+                                 rerun_dir=args.rerun_dir, progress=not args.no_progress, meter_kwargs=meter_kwargs)
     body, payload = trials_page(trials)
     md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command_line(args), body, payload)
     ok = sum(t.success for t in trials)

@@ -179,3 +179,41 @@ def run_trials(task: str, policy: str, episodes: Sequence[Episode], options=None
     finally:
         env.close()
     return trials
+
+
+def _worker_init(threads: int) -> None:
+    import torch
+
+    torch.set_num_threads(threads)
+
+
+def _run_chunk(args: tuple) -> list[Trial]:
+    task, policy, episodes, options, kwargs = args
+    return run_trials(task, policy, episodes, options, **kwargs)
+
+
+def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], options=None, *, workers: int = 2,
+                        progress: bool = False, **kwargs) -> list[Trial]:
+    """`run_trials` over `workers` processes (spawned, each with its own env and policy, torch
+    threads shared out), in chunks of a few episodes; the rows come back in episode order, so the
+    page is the one a single process writes (but for cpu_s)."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+    import os
+
+    from tqdm import tqdm
+
+    if workers <= 1 or len(episodes) <= 1:
+        return run_trials(task, policy, episodes, options, progress=progress, **kwargs)
+    size = max(1, min(5, -(-len(episodes) // workers)))
+    chunks = [list(episodes[i:i + size]) for i in range(0, len(episodes), size)]
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    done: dict[int, list[Trial]] = {}
+    with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                                initargs=(threads,)) as pool, \
+            tqdm(total=len(episodes), desc=f"eval {task} {policy} ({workers} workers)", disable=not progress) as bar:
+        futures = {pool.submit(_run_chunk, (task, policy, c, options, kwargs)): i for i, c in enumerate(chunks)}
+        for f in cf.as_completed(futures):
+            done[futures[f]] = f.result()
+            bar.update(len(done[futures[f]]))
+    return [t for i in range(len(chunks)) for t in done[i]]

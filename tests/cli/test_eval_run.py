@@ -47,3 +47,16 @@ def test_a_learned_policy_on_pour_gets_the_demo_as_its_dtw_reference(pour_datase
     assert all(r["dtw_m"] is not None and r["dtw_m"] > 0 for r in doc["rows"])
     md = out.with_suffix(".md").read_text()
     assert "Regenerate with:" in md and "**Success: 0/2" in md and "95% Wilson interval" in md
+
+
+def test_parallel_workers_give_the_single_process_rows(pour_dataset, act_checkpoints, tmp_path):
+    """--workers 2: spawned processes, rows in seed order, equal to one process's but for cpu_s."""
+    rows = {}
+    for workers in ("1", "2"):
+        out = tmp_path / f"w{workers}"
+        assert main(["eval", "run", "--task", "pour", "--policy", "lerobot", "--checkpoint", str(act_checkpoints["pour"]),
+                     "--dataset", str(pour_dataset), "--episodes", "3", "--seed", "1000", "--max-steps", "5",
+                     "--workers", workers, "--out", str(out), "--no-progress"]) == 0
+        rows[workers] = [{k: v for k, v in r.items() if k != "cpu_s"}
+                         for r in json.loads(out.with_suffix(".json").read_text())["rows"]]
+    assert [r["seed"] for r in rows["2"]] == [1000, 1001, 1002] and rows["1"] == rows["2"]

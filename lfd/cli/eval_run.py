@@ -20,7 +20,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, check_writable, device, hand_yaw, integer, out_dir, out_stem
+from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, check_writable, device, hand_yaw, integer,
+                          out_dir, out_stem)
 
 MAX_EPISODES = MAX_TRIALS
 

@@ -196,7 +196,8 @@ def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], opt
                         progress: bool = False, **kwargs) -> list[Trial]:
     """`run_trials` over `workers` processes (spawned, each with its own env and policy, torch
     threads shared out), in chunks of a few episodes; the rows come back in episode order, so the
-    page is the one a single process writes (but for cpu_s)."""
+    page is the one a single process writes (but for cpu_s).  The per-trial hooks (`on_trial`,
+    `collect`, `policy_obj`) live in this process, so they take one process."""
     import concurrent.futures as cf
     import multiprocessing as mp
     import os
@@ -205,6 +206,8 @@ def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], opt
 
     if workers <= 1 or len(episodes) <= 1:
         return run_trials(task, policy, episodes, options, progress=progress, **kwargs)
+    if any(kwargs.get(k) is not None for k in ("on_trial", "collect", "policy_obj")):
+        raise ValueError("on_trial, collect and policy_obj need one process (workers=1)")
     size = max(1, min(5, -(-len(episodes) // workers)))
     chunks = [list(episodes[i:i + size]) for i in range(0, len(episodes), size)]
     threads = max(1, (os.cpu_count() or 1) // workers)

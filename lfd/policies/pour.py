@@ -171,13 +171,15 @@ class PourPlan:
     info: dict = field(default_factory=dict)
 
 
-def grasp_candidates(src: Cyl, towards: np.ndarray) -> list[tuple[str, "object"]]:
+def grasp_candidates(src: Cyl, towards: np.ndarray,
+                     yaws: tuple[float, ...] = (1.0, -1.0)) -> list[tuple[str, "object"]]:
     """TCP poses in the source's frame (origin at its cylinder centre, world-aligned axes), best first.
 
     Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
     wider one is pinched at its rim (one finger inside, one outside) at either side of the pour
-    direction `towards`, each with both hand yaws.  Which of them the Panda can carry through the whole tilt depends
-    on where the pour happens; the evaluation checks each by IK and takes the first reachable.
+    direction `towards`, each with the hand yaws `yaws` (+1, -1: half a wrist turn apart).  Which
+    of them the Panda can carry through the whole tilt depends on where the pour happens; the
+    evaluation checks each by IK and takes the first reachable.
     """
     d = np.array([towards[0], towards[1], 0.0])
     d /= np.linalg.norm(d)
@@ -192,24 +194,25 @@ def grasp_candidates(src: Cyl, towards: np.ndarray) -> list[tuple[str, "object"]
     # the pour, was tried: its tilted wrist lands beyond the Panda's reach in every seeded scene.)
     places = [("side-", -a, a), ("side+", a, a)]
     for label, rim, fingers in places:
-        for yaw in (1.0, -1.0):
+        for yaw in yaws:
             y = yaw * fingers
             R = np.stack([np.cross(y, z), y, z], axis=1)
             p = np.array([0.0, 0.0, top_z]) + (0.0 if whole else (r_top - FINGER_INSET)) * rim
             out.append((f"{'whole' if whole else 'rim ' + label} yaw{yaw:+.0f}", Pose(p, R)))
         if whole:
-            out.append(("whole across yaw+1", Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(a, z), a, z], axis=1))))
-            out.append(("whole across yaw-1", Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(-a, z), -a, z], axis=1))))
+            for yaw in yaws:
+                out.append((f"whole across yaw{yaw:+.0f}",
+                            Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(yaw * a, z), yaw * a, z], axis=1))))
             break
     return out
 
 
 class PourPolicy:
     """Plans the pour of `demo` for a live observation; `align=False` is the baseline's replay
-    relative to the grasped object alone."""
+    relative to the grasped object alone; `yaws` the hand yaws of its grasp candidates."""
 
-    def __init__(self, demo: DemoRef, align: bool = True) -> None:
-        self.demo, self.align = demo, align
+    def __init__(self, demo: DemoRef, align: bool = True, yaws: tuple[float, ...] = (1.0, -1.0)) -> None:
+        self.demo, self.align, self.yaws = demo, align, yaws
 
     def plan(self, live: list[Cyl], home_tcp) -> list[PourPlan]:
         src, tgt = match_roles(live, self.demo)
@@ -217,7 +220,7 @@ class PourPolicy:
         centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec)
         towards = tgt.center - start if self.align else self.demo.target.center - self.demo.source.center
         plans = []
-        for name, grasp in grasp_candidates(src, towards):
+        for name, grasp in grasp_candidates(src, towards, self.yaws):
             plans.append(self._plan_for(src, start, centres, rots, grasp, home_tcp, name))
             plans[-1].info.update(source=src, target=tgt, start=start)
         return plans

@@ -71,12 +71,11 @@ class PourPlanner:
         self._marks = self._live_marks(live)
         ee = obs[S.EE_POSE]
         try:
-            plans = PourPolicy(used, align=self.library is None).plan(live, Pose(ee[:3, 3], ee[:3, :3]))
+            yaws = (float(self.hand_yaw),) if self.hand_yaw else (1.0, -1.0)
+            plans = PourPolicy(used, align=self.library is None, yaws=yaws).plan(live, Pose(ee[:3, 3], ee[:3, :3]))
         except ValueError as exc:   # fewer than two containers seen
             self._report.error = str(exc)
             return
-        if self.hand_yaw:
-            plans = [p for p in plans if p.grasp.endswith(f"yaw{self.hand_yaw:+d}")]
         q0, fingers = obs[S.AGENT_POS][:S.ARM_JOINTS], obs[S.AGENT_POS][S.ARM_JOINTS:]
         best = min(plans, key=lambda p: self.arm.plan(p.tcp[::3], q0, fingers, rot_weight=ROT_WEIGHT).worst)
         self._plan, self._ik = best, self.arm.plan(best.tcp, q0, fingers, rot_weight=ROT_WEIGHT)

@@ -109,7 +109,8 @@ def _register_rollouts(s: argparse._SubParsersAction) -> None:
     r.add_argument("--seed", type=SEED, default=0, help="scene i uses seed + i (default 0)")
     r.add_argument("--images", action="store_true", help="record the camera every step (image-based policies)")
     r.add_argument("--env-state", action="store_true",
-                   help="pour: record the containers perceived in the first frame as observation.environment_state")
+                   help="pour: record the containers perceived in the first frame and the time since the "
+                        "episode began as observation.environment_state")
     r.add_argument("--only-successful", action="store_true", help="keep the successful episodes only")
     r.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
     r.add_argument("--max-steps", type=integer(1, 100_000), default=None, help="control steps before a scene is cut")
@@ -154,8 +155,9 @@ ROLLOUTS_HELP = """\
 Run a policy in a task's environment over N seeded scenes (new placements; scene i uses seed + i)
 and write the robot's own episodes as a LeRobot v3 dataset through LeRobotDataset:
 observation.state (9 joints), action (8: joint targets, gripper), with --env-state the two
-containers lfd's perception sees in the first frame (observation.environment_state: source and
-target centre, radius, height), with --images the camera every step.  meta/lfd_rollouts.json
+containers lfd's perception sees in the first frame and the seconds since the episode began
+(observation.environment_state: source and target centre, radius, height, then time_s), with
+--images the camera every step.  meta/lfd_rollouts.json
 records the human demo the episodes came from and, per scene, its seed, success and reason.
 Train on it with `lfd train policy` or an unchanged lerobot-train (datasets/README.md).
 

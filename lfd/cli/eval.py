@@ -16,6 +16,7 @@ from lfd.cli.registry import register_group
 
 # subcommand -> module; the order is the order shown in `lfd eval --help`.
 SUBCOMMANDS: dict[str, str] = {
+    "compare": "lfd.cli.eval_compare",
     "detector": "lfd.cli.eval_detector",
     "pick": "lfd.cli.eval_pick",
     "pour": "lfd.cli.eval_pour",

@@ -112,6 +112,10 @@ def run(args: argparse.Namespace) -> int:
     trials = run_trials_parallel(args.task, args.policy, episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
                                  rerun_dir=args.rerun_dir, progress=not args.no_progress, meter_kwargs=meter_kwargs)
     body, payload = trials_page(trials)
+    if args.policy == "lerobot":
+        from lfd.models.policy_train import training_record
+
+        payload["training"] = training_record(args.checkpoint)     # its steps, CPU time, episodes
     md, js = write_report(out, f"lfd eval run: {args.policy} on {args.task}", command_line(args), body, payload)
     ok = sum(t.success for t in trials)
     print(f"success {ok}/{len(trials)} ({100 * ok / len(trials):.0f}%) -> {md}, {js}")

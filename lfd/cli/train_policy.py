@@ -9,9 +9,10 @@
 
 Runs LeRobot's own training (`lerobot-train`, no loop of ours) with the recipe's flags plus what
 this machine needs: the dataset read with pyav, no pretrained backbone (the ImageNet weights are
-not reachable offline), no Hub, no wandb.  Inputs: a state-based policy reads observation.state
-and observation.environment_state (the containers perceived in the first frame); an image-based
-one reads observation.images.* and observation.state.  Writes OUT (lerobot's checkpoints),
+not reachable offline), no Hub, no wandb.  Inputs: every feature of the dataset but the action,
+unless the recipe names them (policy.input_features): train/policy_pour_state_act.yaml reads
+observation.environment_state only (the containers perceived in the first frame and the time
+since the episode began), train/policy_pour_joints_act.yaml the joints (observation.state) too.  Writes OUT (lerobot's checkpoints),
 OUT/loss.png, OUT/lerobot_train.log and OUT/lfd_train.json (command, steps, CPU seconds of the
 run, losses).  --resume continues OUT from its last checkpoint.  --processes 2 runs lerobot-train
 under `accelerate launch --multi_gpu --num_processes 2` (lerobot's own multi-process training,
@@ -36,6 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=integer(1, 10_000_000), default=None, help="training steps (default: the recipe's)")
     p.add_argument("--batch-size", type=integer(1, 4096), default=None, help="samples per step")
     p.add_argument("--seed", type=SEED, default=None, help="lerobot-train's seed (default: the recipe's)")
+    p.add_argument("--episodes", type=integer(1, 10_000_000), default=None,
+                   help="train on the dataset's first N episodes only (default: all; for success vs data size)")
     p.add_argument("--processes", type=integer(1, 64), default=None,
                    help="training processes under `accelerate launch` (default: the recipe's, 1)")
     p.add_argument("--out", type=out_dir, required=True, help="output folder (new or empty, or with --resume)")
@@ -51,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     recipe = PolicyRecipe() if args.config is None else load_yaml(PolicyRecipe, args.config)
     flags = {"type": args.type, "steps": args.steps, "batch_size": args.batch_size, "seed": args.seed,
-             "processes": args.processes}
+             "processes": args.processes, "episodes": args.episodes}
     try:
         recipe = dataclasses.replace(recipe, **{k: v for k, v in flags.items() if v is not None})
     except ValueError as exc:

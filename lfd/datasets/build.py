@@ -34,6 +34,7 @@ from lfd.datasets.calibration import write_dataset_calibration
 from lfd.datasets.extract import (EpisodeData, ExtractOptions, PartResult, assemble, container_chunks, containers_result,
                                  episode_parts, extract_part)
 from lfd.datasets.features import VIDEO_CODECS, build_features, depth_encoder, rgb_encoder
+from lfd.datasets.local import save_episode_quietly
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
 from lfd.fileio import partial_path
@@ -256,7 +257,7 @@ class _Writer:
         buf[C.OBS_HANDS] = list(ep.hands)
         if src.has_depth:
             buf[C.OBS_STATE], buf[C.ACTION] = list(ep.state), list(ep.action)
-        self.ds.save_episode()
+        save_episode_quietly(self.ds)
         self.report.append({"episode_index": len(self.report), "source": str(src.path), "task": task,
                             "hash": episode_hash(ep), **ep.quality})
 

@@ -129,6 +129,16 @@ def _quiet_datasets():
         log.setLevel(level)
 
 
+def save_episode_quietly(ds) -> None:
+    """`ds.save_episode()` without HF datasets' per-episode "Map" bar: lerobot's own parquet reader
+    turns the bars back on when it finishes (its SuppressProgressBars), so they are turned off again
+    before each save; the caller's own progress bar is enough."""
+    import datasets
+
+    datasets.disable_progress_bars()
+    ds.save_episode()
+
+
 def repo_id_of(root: Path) -> str:
     """The name lfd wrote the dataset under (a build's plan or a rollout job), else local/<folder>."""
     with contextlib.suppress(Exception):

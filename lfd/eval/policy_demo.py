@@ -14,11 +14,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lfd.policies.scene_state import POUR_SCENE_NAMES
+
 ROLLOUTS = 4            # scenes the replay demonstrator runs (all kept, successful or not)
 STEPS = 300             # lerobot-train steps
-TINY_ACT = {"policy.chunk_size": 30, "policy.n_action_steps": 10, "policy.dim_model": 64, "policy.n_heads": 2,
-            "policy.dim_feedforward": 128, "policy.n_encoder_layers": 1, "policy.n_decoder_layers": 1,
-            "policy.latent_dim": 8, "policy.n_vae_encoder_layers": 1, "policy.optimizer_lr": 3e-4}
+TINY_ACT = {   # train/policy_pour_state_act.yaml's inputs and chunks, shrunk: the containers and the clock, no joints
+    "policy.input_features": {"observation.environment_state": {"type": "ENV", "shape": [len(POUR_SCENE_NAMES)]}},
+    "policy.chunk_size": 10, "policy.n_action_steps": 5, "policy.dim_model": 64, "policy.n_heads": 2,
+    "policy.dim_feedforward": 128, "policy.n_encoder_layers": 1, "policy.n_decoder_layers": 1,
+    "policy.use_vae": False, "policy.dropout": 0.0, "policy.optimizer_lr": 3e-4}
 
 
 def demo_policy(dataset: str | Path, out: str | Path, seed: int = 0, rollouts: int = ROLLOUTS,

@@ -8,7 +8,8 @@ CVR-ZS chain) over seeded scenes and write the robot's own episodes as a LeRobot
 
 Features: `observation.state` (the 9 joints as the encoders report), `action` (8: joint targets and
 the gripper, what the env was given), optionally `observation.environment_state` (the containers
-lfd's perception sees in the first frame, `lfd.policies.scene_state`) and
+lfd's perception sees in the first frame and the seconds since the episode began,
+`lfd.policies.scene_state`) and
 `observation.images.<camera>` (every step).  `meta/lfd_rollouts.json` records the job, the human
 demo the episodes came from and, per scene, its seed, success, reason and whether it was kept.
 The set is written in `.NAME.partial` and renamed when complete.
@@ -71,8 +72,9 @@ def _features(job: RolloutJob, cameras: dict[str, tuple[int, int]]) -> dict:
 class EpisodeBuffer:
     """A trial's frames, held until the trial's outcome says whether the dataset keeps them."""
 
-    def __init__(self, job: RolloutJob, demo) -> None:
+    def __init__(self, job: RolloutJob, demo, control_dt: float) -> None:
         self.job, self.demo, self.frames, self.task, self._env_state = job, demo, [], "", None
+        self.control_dt = control_dt
         self.camera = None          # the episode's calibrated camera (meta/lfd_calibration.json)
 
     def begin(self, task: str, obs: dict) -> None:
@@ -83,10 +85,12 @@ class EpisodeBuffer:
         self._env_state = pour_scene_state(obs, self.demo) if self.job.env_state else None
 
     def step(self, obs: dict, action: np.ndarray) -> None:
+        from lfd.policies.scene_state import with_clock
+
         frame = {"observation.state": np.asarray(obs[S.AGENT_POS], np.float32),
                  "action": np.asarray(action, np.float32), "task": self.task}
         if self._env_state is not None:
-            frame[ENV_STATE] = self._env_state
+            frame[ENV_STATE] = with_clock(self._env_state, len(self.frames), self.control_dt)
         if self.job.images:
             cam = CAMERAS[self.job.task]
             frame[f"observation.images.{cam}"] = obs[S.PIXELS][cam]
@@ -128,7 +132,7 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from lfd.datasets.calibration import write_dataset_calibration
-    from lfd.datasets.local import repo_id_of
+    from lfd.datasets.local import repo_id_of, save_episode_quietly
     from lfd.eval.runner import Episode, run_trials
     from lfd.fileio import check_out_dir, partial_path, publish
     from lfd.policies import PolicyOptions
@@ -139,13 +143,13 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
     check_out_dir(out)
     env_kwargs, meter_kwargs, demo = _scene(job)
     probe = lfd.envs.make(job.task, **env_kwargs)
-    cameras, fps = probe.unwrapped.cameras, probe.unwrapped.metadata["render_fps"]
+    cameras, fps, dt = probe.unwrapped.cameras, probe.unwrapped.metadata["render_fps"], probe.unwrapped.env_info.control_dt
     probe.close()
     tmp = partial_path(out)
     datasets.disable_progress_bars()   # lerobot's per-episode "Map" bars: ours is enough
     ds = LeRobotDataset.create(job.repo_id, fps=int(round(fps)), features=_features(job, cameras), root=tmp,
                                robot_type="franka_panda", use_videos=job.images, video_backend="pyav")
-    buf, record, cams = EpisodeBuffer(job, demo), [], []
+    buf, record, cams = EpisodeBuffer(job, demo, dt), [], []
 
     def keep(trials) -> None:
         t = trials[-1]
@@ -153,7 +157,7 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
         if kept:
             for frame in buf.frames:
                 ds.add_frame(frame)
-            ds.save_episode()
+            save_episode_quietly(ds)
             cams.append({CAMERAS[job.task]: buf.camera})
         record.append({"seed": t.seed, "success": t.success, "reason": t.reason, "steps": t.steps,
                        "kept": kept, "episode_index": ds.meta.total_episodes - 1 if kept else None})

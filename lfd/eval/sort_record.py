@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from lfd.datasets.local import save_episode_quietly
+
 FPS = 10
 IMAGE_SIZE = (160, 120)      # width, height of the recorded head camera
 META_FILE = "meta/lfd_sort.json"
@@ -63,7 +65,7 @@ class SortRecorder:
                            CAMERA: image, "task": self.task})
 
     def end(self, row: dict) -> None:
-        self.ds.save_episode()
+        save_episode_quietly(self.ds)
         self.rows.append({**row, "episode_index": self.ds.meta.total_episodes - 1})
         self.trial = None
 

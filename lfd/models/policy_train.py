@@ -9,8 +9,10 @@ flags (`policy.dim_model: 128`, ...).  lfd adds what this machine needs: the dat
 with pyav, no pretrained backbone (ImageNet weights are not reachable offline), CPU unless
 `device` says otherwise, no Hub, no wandb; `processes` > 1 runs it under `accelerate launch` (data
 parallel, lerobot's own way: each process takes batch_size samples a step, so the effective batch
-is processes x batch_size).  The command, its log, a loss curve (loss.png) and the
-CPU time of the run (all processes) land in OUT; `resume=True` continues from OUT's last checkpoint.
+is processes x batch_size); `episodes` trains on the dataset's first N episodes (lerobot-train's
+`dataset.episodes`: curves of success against the data's size).  The command, its log, a loss
+curve (loss.png) and the CPU time of the run (all processes) land in OUT; `resume=True` continues
+from OUT's last checkpoint.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ class PolicyRecipe:
     num_workers: int = field(default=0, metadata={"range": (0, 64)})
     device: str = "cpu"
     processes: int = field(default=1, metadata={"range": (1, 64)})   # >1: `accelerate launch` of lerobot-train
+    episodes: int | None = field(default=None, metadata={"range": (1, 10_000_000)})   # the first N episodes only
     budget_cpu_min: float | None = None   # what the recipe is sized for (stated in results), not enforced
     lerobot: dict = field(default_factory=dict)   # more lerobot-train flags, without the leading --
 
@@ -65,17 +68,21 @@ def _value(v) -> str:
     return json.dumps(v) if isinstance(v, (list, dict)) else str(v)
 
 
-def check_dataset(root: Path, policy_type: str) -> dict:
-    """The dataset's features, or LfdUserError: a policy needs an action and an image or the scene state."""
+def check_dataset(root: Path, policy_type: str, episodes: int | None = None) -> dict:
+    """The dataset's features, or LfdUserError: a policy needs an action and an image or the scene
+    state, and `episodes` (the first N) no more than the dataset has."""
     from lfd.datasets.local import check_local
 
     check_local(root)
-    feats = json.loads((root / "meta" / "info.json").read_text())["features"]
+    info = json.loads((root / "meta" / "info.json").read_text())
+    feats = info["features"]
     has_view = any(k.startswith("observation.images.") for k in feats) or "observation.environment_state" in feats
     if "action" not in feats or "observation.state" not in feats or not has_view:
         raise LfdUserError(f"--dataset {root}: a {policy_type} policy needs action, observation.state and an image "
                            "or observation.environment_state; make one with `lfd dataset rollouts --env-state` "
                            "(or --images)")
+    if episodes is not None and episodes > info["total_episodes"]:
+        raise LfdUserError(f"--episodes {episodes}: {root} has {info['total_episodes']} episodes; pass at most that")
     if policy_type == "diffusion" and not any(k.startswith("observation.images.") for k in feats):
         raise LfdUserError(f"--dataset {root}: lerobot's diffusion policy needs an image feature; record the "
                            "rollouts with --images")
@@ -107,6 +114,8 @@ def command(recipe: PolicyRecipe, root: Path, out: Path, resume: bool) -> list[s
              "steps": recipe.steps, "batch_size": recipe.batch_size, "seed": recipe.seed,
              "log_freq": recipe.log_freq, "save_freq": recipe.save_freq, "num_workers": recipe.num_workers,
              "wandb.enable": False, "output_dir": str(out), "job_name": out.name}
+    if recipe.episodes is not None:
+        flags["dataset.episodes"] = list(range(recipe.episodes))
     if recipe.type == "act":
         flags["policy.pretrained_backbone_weights"] = None      # offline: no ImageNet weights
     if recipe.type == "diffusion":
@@ -143,7 +152,8 @@ def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume
                  echo: bool = True) -> dict:
     """Run lerobot-train; returns (and writes OUT/lfd_train.json) the command, steps, CPU time, losses."""
     root, out = Path(root), Path(out)
-    check_dataset(root, recipe.type)
+    check_dataset(root, recipe.type, recipe.episodes)
+    total = json.loads((root / "meta" / "info.json").read_text())["total_episodes"]
     if out.exists() and any(out.iterdir()) and not resume:
         raise LfdUserError(f"--out {out}: exists and is not empty; pass --resume to continue it, or a new folder")
     cmd = command(recipe, root, out, resume)
@@ -168,11 +178,29 @@ def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume
     summary = {"command": before.get("command", shlex.join(cmd)),   # the first run's; resumes listed below
                "resumed": before.get("resumed", []) + ([shlex.join(cmd)] if resume else []),
                "dataset": str(root), "recipe": dataclasses.asdict(recipe),
+               "episodes_trained": recipe.episodes or total,
                "steps_done": recipe.steps, "wall_s": round(before.get("wall_s", 0) + time.monotonic() - t0, 1),
                "cpu_s": round(before.get("cpu_s", 0) + _children_cpu() - c0, 1), "losses": points,
                "checkpoint": str(out / "checkpoints" / "last" / "pretrained_model")}
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=1) + "\n")
     return summary
+
+
+def training_record(checkpoint: str | Path) -> dict | None:
+    """What trained a checkpoint that `train_policy` wrote (OUT/checkpoints/<step>/pretrained_model):
+    steps, CPU and wall seconds, the final loss, the dataset and how many of its episodes; None for
+    a checkpoint made elsewhere."""
+    out = Path(checkpoint).resolve().parents[2]
+    s = _read_summary(out)
+    if not s:
+        return None
+    episodes = s.get("episodes_trained")
+    if episodes is None:     # a summary written before episodes_trained: the dataset's count, if it is still there
+        info = Path(s["dataset"]) / "meta" / "info.json"
+        episodes = json.loads(info.read_text())["total_episodes"] if info.is_file() else None
+    return {"train_dir": str(out), "steps": s["steps_done"], "cpu_s": s["cpu_s"], "wall_s": s["wall_s"],
+            "final_loss": s["losses"][-1][1] if s["losses"] else None, "dataset": s["dataset"],
+            "episodes_trained": episodes, "recipe": s["recipe"]}
 
 
 def _children_cpu() -> float:

@@ -23,6 +23,7 @@ from lfd.envs import spec as S
 from lfd.envs.spec import EnvInfo
 from lfd.errors import LfdUserError
 from lfd.policies.base import PolicyOptions, register_policy
+from lfd.policies.scene_state import CONTAINER_NAMES, POUR_SCENE_NAMES, pour_scene_state, with_clock
 
 ENV_STATE = "observation.environment_state"
 
@@ -58,7 +59,12 @@ class LeRobotPolicy:
         self._task = ""
         self._check_features(cfg, checkpoint)
         self.demo, self._env_state = demo, None
-        self.reads_scene = ENV_STATE in cfg.input_features   # the containers of the first frame
+        self.reads_scene = ENV_STATE in cfg.input_features   # the containers of the first frame (+ the clock)
+        self.scene_width = int(cfg.input_features[ENV_STATE].shape[0]) if self.reads_scene else 0
+        if self.scene_width not in (0, len(CONTAINER_NAMES), len(POUR_SCENE_NAMES)):
+            raise LfdUserError(f"--checkpoint {checkpoint}: its environment_state has {self.scene_width} values; lfd "
+                               f"gives {len(POUR_SCENE_NAMES)} ({', '.join(POUR_SCENE_NAMES)}) or the first "
+                               f"{len(CONTAINER_NAMES)}; train on `lfd dataset rollouts --env-state`")
         if self.reads_scene and demo is None:
             raise LfdUserError(f"--checkpoint {checkpoint}: a state-based policy reads the containers in the roles "
                                "of its human demo; pass that demo's dataset with --dataset")
@@ -75,8 +81,6 @@ class LeRobotPolicy:
                                f"{', '.join(self.env_info.cameras)}); pass a checkpoint trained for this task")
 
     def reset(self, obs: dict, task: str) -> None:
-        from lfd.policies.scene_state import pour_scene_state
-
         self.policy.reset()
         self._task, self._report.steps = task, 0
         self._env_state = pour_scene_state(obs, self.demo) if self.reads_scene else None
@@ -89,7 +93,8 @@ class LeRobotPolicy:
         if self.images:
             raw[S.PIXELS] = obs[S.PIXELS]
         if self._env_state is not None:
-            raw["environment_state"] = self._env_state
+            raw["environment_state"] = with_clock(self._env_state, self._report.steps, self.env_info.control_dt,
+                                                  self.scene_width)
         batch = preprocess_observation(raw)
         batch["task"] = [self._task]
         with torch.inference_mode():

@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 from lfd.cli.main import main
@@ -46,6 +47,9 @@ def test_rollouts_are_a_lerobot_dataset_with_their_origin(rollouts, pour_dataset
     assert all(e["kept"] and not e["success"] for e in doc["episodes"])     # cut at 40 steps: failures, kept
     scene = ds.hf_dataset.with_format("numpy")["observation.environment_state"][:]
     assert scene[0][3] > 0.02 and scene[0][8] > 0.02          # both containers seen (radii in metres)
+    frames = ds.hf_dataset.with_format("numpy")["frame_index"][:]
+    assert np.allclose(scene[:, -1], frames / 30.0, atol=1e-5)     # time_s: the robot's clock, 30 Hz control
+    assert np.allclose(scene[:40, :-1], scene[0, :-1])             # the containers of the first frame
     assert main(["dataset", "validate", str(rollouts)]) == 0
 
 
@@ -68,14 +72,15 @@ def test_bad_rollout_jobs_are_one_line(argv, fragment, tmp_path, capsys):
     assert fragment in err and len(err.splitlines()) == 1, err
 
 
-def test_train_policy_refuses_a_dataset_without_what_it_needs(pour_dataset, tmp_path, capsys):
+def test_train_policy_refuses_a_dataset_without_what_it_needs(pour_dataset, rollouts, tmp_path, capsys):
     """Joints and actions only (no image, no scene state): nothing tells the policy where the cups are."""
     blind = tmp_path / "blind"
     assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
                  "--episodes", "1", "--max-steps", "5", "--out", str(blind), "--no-progress"]) == 0
     capsys.readouterr()
     for argv, fragment in ((["--dataset", str(blind)], "make one with `lfd dataset rollouts --env-state`"),
-                           (["--dataset", str(tmp_path / "none")], "not a LeRobot dataset")):
+                           (["--dataset", str(tmp_path / "none")], "not a LeRobot dataset"),
+                           (["--dataset", str(rollouts), "--episodes", "3"], "has 2 episodes; pass at most that")):
         assert main(["train", "policy", *argv, "--out", str(tmp_path / "t")]) == 2
         err = capsys.readouterr().err.strip()
         assert fragment in err and len(err.splitlines()) == 1, err
@@ -84,13 +89,16 @@ def test_train_policy_refuses_a_dataset_without_what_it_needs(pour_dataset, tmp_
 
 @pytest.mark.slow
 def test_a_state_based_act_trains_and_runs_closed_loop(rollouts, pour_dataset, tmp_path, capsys):
-    """Trained on joints + the perceived containers (images dropped), run on lfd's runner."""
+    """Trained on joints + the perceived containers and the clock (images dropped) of its first episode, run on
+    lfd's runner."""
     recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
-                     '"observation.environment_state": {"type": "ENV", "shape": [10]}}\n')
+                     '"observation.environment_state": {"type": "ENV", "shape": [11]}}\n')
     out = tmp_path / "state_act"
-    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet"]) == 0
+    assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--quiet",
+                 "--episodes", "1"]) == 0
     summary = json.loads((out / "lfd_train.json").read_text())
     assert summary["steps_done"] == 2 and len(summary["losses"]) == 2 and (out / "loss.png").is_file()
+    assert "--dataset.episodes=[0]" in summary["command"]          # the first episode only
     assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--resume",
                  "--steps", "3", "--quiet"]) == 0                     # continues from its last checkpoint
     resumed = json.loads((out / "lfd_train.json").read_text())
@@ -169,7 +177,7 @@ def test_merged_rollouts_keep_every_episode_and_its_origin(rollouts, pour_datase
 def test_two_training_processes_through_accelerate(rollouts, tmp_path):
     """lerobot's own multi-process training on CPU: `accelerate launch --num_processes 2` of lerobot-train."""
     recipe = _recipe(tmp_path, '  policy.input_features: {"observation.state": {"type": "STATE", "shape": [9]}, '
-                     '"observation.environment_state": {"type": "ENV", "shape": [10]}}\n')
+                     '"observation.environment_state": {"type": "ENV", "shape": [11]}}\n')
     out = tmp_path / "two"
     assert main(["train", "policy", "--dataset", str(rollouts), "--config", recipe, "--out", str(out), "--processes", "2",
                  "--quiet"]) == 0

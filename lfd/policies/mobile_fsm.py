@@ -1,0 +1,180 @@
+"""The mobile manipulator's finite-state controller (seed 002, section 4.3, Figures 4.2-4.3): five
+states, each with its base or arm controller, and two recoveries.
+
+    from lfd.policies.mobile_fsm import MobileFSM, Percept, TagSeen, BlockSeen
+    fsm = MobileFSM(block_class="red_cube")
+    cmd = fsm.step(Percept(tags={0: TagSeen(forward=1.8, lateral=0.1)}), dt=0.1)
+    cmd.v, cmd.omega, cmd.arm, fsm.state
+
+States: 1 NAV_REPOSITORY (drive at the repository's tag until it is `repository_stop` ahead),
+2 NAV_BLOCK (turn to the requested block by eq. 4.1, drive until it is `grasp_depth` ahead),
+3 PICK (the arm's pick sequence), 4 NAV_DEPOSITION (the deposition tag, to `deposition_stop`),
+5 PLACE (the arm's place sequence), then DONE.  Recoveries (Figure 4.3(d)): the tag or block of
+the state out of sight -> ROTATE in place until it is back; in states 1, 2 and 4 a wall nearer
+than `wall_stop` ahead -> BACK_OFF for `back_off_s`, then the state again.
+
+Eq. 4.1: omega = (213 - centroid_x) / 45 rad/s on 416 px images, clamped to +-0.05 rad/s.  Here
+213, the seed's "midpoint", is the optical centre of the calibrated camera ((416 - 1) / 2 = 207.5
+with pixel centres at integers; 213 would steer every approach 5 px to one side), and the pixel
+error is scaled by 416 / image width, so the gain holds for any camera size; the clamp is the seed's.  The percepts are what the robot sees (tags by lfd.perception.tags, blocks by the
+detector and depth), never the simulator's truth.  Units: metres, seconds, rad/s.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+
+class State(enum.IntEnum):
+    NAV_REPOSITORY = 1
+    NAV_BLOCK = 2
+    PICK = 3
+    NAV_DEPOSITION = 4
+    PLACE = 5
+    DONE = 6
+
+
+class Recovery(enum.Enum):
+    NONE = "none"
+    ROTATE = "rotate"
+    BACK_OFF = "back_off"
+
+
+@dataclass(frozen=True)
+class TagSeen:
+    forward: float           # metres ahead of the camera (the seed's d, its x-direction)
+    lateral: float           # metres to the right of the optical axis
+
+
+@dataclass(frozen=True)
+class BlockSeen:
+    cls: str
+    centroid_x: float        # px
+    depth: float | None      # metres to the block (None: no depth there)
+    score: float = 1.0
+
+
+@dataclass(frozen=True)
+class Percept:
+    tags: dict[int, TagSeen] = field(default_factory=dict)
+    blocks: tuple[BlockSeen, ...] = ()
+    wall_ahead: float | None = None      # metres to the nearest wall straight ahead (depth), None: unknown
+    image_width: int = 416
+    arm_done: bool = False               # the arm finished its last sequence
+
+
+@dataclass(frozen=True)
+class Command:
+    v: float = 0.0                       # m/s forward
+    omega: float = 0.0                   # rad/s, counter-clockwise seen from above
+    arm: str | None = None               # a sequence to start: "pick" | "place"
+
+
+@dataclass(frozen=True)
+class FSMConfig:
+    repository_tag: int = 0
+    deposition_tag: int = 1
+    repository_stop: float = 0.3         # the seed's i for state 1 (Figure 4.3(a))
+    deposition_stop: float = 0.2         # ... and for state 4
+    grasp_depth: float = 0.32            # block this far ahead of the camera: in the arm's reach
+    v_max: float = 0.15
+    k_heading: float = 1.2               # rad/s per rad of bearing to a tag
+    omega_max: float = 0.5               # driving towards a tag
+    block_omega_max: float = 0.05        # eq. 4.1's clamp
+    block_centred_px: float = 12.0       # drive forward only once the block is this near the centre (416 px)
+    rotate_omega: float = 0.4            # rotate-recovery speed
+    wall_stop: float = 0.25
+    back_off_s: float = 1.5
+    back_off_v: float = -0.1
+
+
+class MobileFSM:
+    def __init__(self, block_class: str, config: FSMConfig = FSMConfig()) -> None:
+        self.block_class, self.cfg = block_class, config
+        self.state, self.recovery = State.NAV_REPOSITORY, Recovery.NONE
+        self._back_off_left = 0.0
+        self._arm_started = False
+        self.transitions: list[tuple[State, Recovery]] = [(self.state, self.recovery)]
+
+    def _set(self, state: State | None = None, recovery: Recovery | None = None) -> None:
+        state = self.state if state is None else state
+        recovery = self.recovery if recovery is None else recovery
+        if (state, recovery) != (self.state, self.recovery):
+            self.state, self.recovery = state, recovery
+            self.transitions.append((state, recovery))
+
+    def step(self, p: Percept, dt: float) -> Command:
+        """One control step: the command for the base or the arm, after any transition."""
+        if self.state in (State.PICK, State.PLACE):
+            return self._arm(p)
+        if self.state is State.DONE:
+            return Command()
+        if self.recovery is Recovery.BACK_OFF:
+            self._back_off_left -= dt
+            if self._back_off_left > 0:
+                return Command(v=self.cfg.back_off_v)
+            self._set(recovery=Recovery.NONE)
+        if p.wall_ahead is not None and p.wall_ahead < self.cfg.wall_stop and not self._target_close(p):
+            self._back_off_left = self.cfg.back_off_s
+            self._set(recovery=Recovery.BACK_OFF)
+            return Command(v=self.cfg.back_off_v)
+        if self.state is State.NAV_BLOCK:
+            return self._to_block(p)
+        tag = self.cfg.repository_tag if self.state is State.NAV_REPOSITORY else self.cfg.deposition_tag
+        stop = self.cfg.repository_stop if self.state is State.NAV_REPOSITORY else self.cfg.deposition_stop
+        return self._to_tag(p.tags.get(tag), stop)
+
+    def _target_close(self, p: Percept) -> bool:
+        """Near its goal the wall is meant to be close (the tags hang on walls): no back-off then."""
+        if self.state is State.NAV_BLOCK:
+            return self._block(p) is not None
+        tag = self.cfg.repository_tag if self.state is State.NAV_REPOSITORY else self.cfg.deposition_tag
+        return tag in p.tags and p.tags[tag].forward < 2 * self.cfg.repository_stop
+
+    def _rotate(self) -> Command:
+        self._set(recovery=Recovery.ROTATE)
+        return Command(omega=self.cfg.rotate_omega)
+
+    def _to_tag(self, tag: TagSeen | None, stop: float) -> Command:
+        """Figure 4.3(a): face the tag and drive while d > i; then the state's next."""
+        if tag is None:
+            return self._rotate()
+        self._set(recovery=Recovery.NONE)
+        if tag.forward <= stop:
+            self._set(State.NAV_BLOCK if self.state is State.NAV_REPOSITORY else State.PLACE)
+            self._arm_started = False
+            return Command()
+        bearing = -tag.lateral / tag.forward               # rad, positive: the tag is to the left
+        omega = max(-self.cfg.omega_max, min(self.cfg.omega_max, self.cfg.k_heading * bearing))
+        v = min(self.cfg.v_max, tag.forward - stop) if abs(bearing) < 0.35 else 0.0
+        return Command(v=v, omega=omega)
+
+    def _block(self, p: Percept) -> BlockSeen | None:
+        mine = [b for b in p.blocks if b.cls == self.block_class]
+        return max(mine, key=lambda b: b.score) if mine else None
+
+    def _to_block(self, p: Percept) -> Command:
+        """Figure 4.3(b), eq. 4.1: turn the block to the image centre, then drive to grasp range."""
+        block = self._block(p)
+        if block is None:
+            return self._rotate()
+        self._set(recovery=Recovery.NONE)
+        error_px = ((p.image_width - 1) / 2 - block.centroid_x) * 416 / p.image_width   # eq. 4.1's 213 - centroid_x
+        omega = max(-self.cfg.block_omega_max, min(self.cfg.block_omega_max, error_px / 45))
+        if block.depth is not None and block.depth <= self.cfg.grasp_depth and abs(error_px) < self.cfg.block_centred_px:
+            self._set(State.PICK)
+            self._arm_started = False
+            return self._arm(p)
+        centred = abs(error_px) < 3 * self.cfg.block_centred_px
+        v = 0.0 if not centred or block.depth is None else min(self.cfg.v_max, block.depth - self.cfg.grasp_depth)
+        return Command(v=v, omega=omega)
+
+    def _arm(self, p: Percept) -> Command:
+        """Figure 4.3(c): start the state's arm sequence once, wait for it, then the next state."""
+        if not self._arm_started:
+            self._arm_started = True
+            return Command(arm="pick" if self.state is State.PICK else "place")
+        if p.arm_done:
+            self._set(State.NAV_DEPOSITION if self.state is State.PICK else State.DONE)
+        return Command()

@@ -1,0 +1,84 @@
+"""The mobile controller's states and recoveries, one transition at a time (seed 002, Figure 4.3)."""
+
+from __future__ import annotations
+
+import pytest
+
+from lfd.policies.mobile_fsm import BlockSeen, Command, MobileFSM, Percept, Recovery, State, TagSeen
+
+DT = 0.1
+FAR_REPO = Percept(tags={0: TagSeen(forward=2.0, lateral=0.0)})
+
+
+def _at(state: State) -> MobileFSM:
+    fsm = MobileFSM("red_cube")
+    fsm._set(state)
+    return fsm
+
+
+def test_it_drives_at_the_repository_tag_and_stops_at_0_3_m():
+    fsm = MobileFSM("red_cube")
+    cmd = fsm.step(Percept(tags={0: TagSeen(forward=2.0, lateral=0.2)}), DT)    # the tag right of centre
+    assert cmd.v > 0 and cmd.omega < 0 and fsm.state is State.NAV_REPOSITORY
+    assert fsm.step(Percept(tags={1: TagSeen(2.0, 0.0)}), DT).v == 0             # the other zone's tag: not it
+    assert fsm.step(Percept(tags={0: TagSeen(forward=0.29, lateral=0.0)}), DT).v == 0
+    assert fsm.state is State.NAV_BLOCK
+
+
+def test_a_lost_tag_rotates_until_it_is_back():
+    fsm = MobileFSM("red_cube")
+    cmd = fsm.step(Percept(), DT)
+    assert fsm.recovery is Recovery.ROTATE and cmd.v == 0 and cmd.omega > 0
+    fsm.step(FAR_REPO, DT)
+    assert fsm.recovery is Recovery.NONE and fsm.state is State.NAV_REPOSITORY
+
+
+@pytest.mark.parametrize("state", [State.NAV_REPOSITORY, State.NAV_BLOCK, State.NAV_DEPOSITION])
+def test_a_wall_ahead_backs_it_off_then_the_state_goes_on(state):
+    fsm = _at(state)
+    wall = Percept(tags={0: TagSeen(2.0, 0.0), 1: TagSeen(2.0, 0.0)}, wall_ahead=0.2)
+    assert fsm.step(wall, DT).v < 0 and fsm.recovery is Recovery.BACK_OFF
+    steps = 0
+    while fsm.recovery is Recovery.BACK_OFF:
+        assert fsm.step(FAR_REPO, DT).v < 0 or fsm.recovery is not Recovery.BACK_OFF
+        steps += 1
+    assert steps == pytest.approx(fsm.cfg.back_off_s / DT, abs=1) and fsm.state is state
+
+
+def test_near_its_tag_the_wall_is_expected():
+    fsm = MobileFSM("red_cube")
+    fsm.step(Percept(tags={0: TagSeen(forward=0.4, lateral=0.0)}, wall_ahead=0.2), DT)
+    assert fsm.recovery is Recovery.NONE
+
+
+def test_a_lost_block_rotates_and_eq_4_1_turns_to_it():
+    fsm = _at(State.NAV_BLOCK)
+    fsm.step(Percept(blocks=(BlockSeen("green_cube", 100, 0.8),)), DT)      # another class: not it
+    assert fsm.recovery is Recovery.ROTATE
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 207.5 - 1.8, 0.8),)), DT)
+    assert fsm.recovery is Recovery.NONE and cmd.omega == pytest.approx(1.8 / 45)    # eq. 4.1, unclamped
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 400, 0.8),)), DT)
+    assert cmd.omega == -0.05 and cmd.v == 0                                  # clamped; off-centre: no driving
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 2 * 400, 0.8),), image_width=832), DT)
+    assert cmd.omega == -0.05                                                 # the same error on an 832 px image
+
+
+def test_a_centred_block_in_reach_is_picked_then_carried_to_the_deposition_zone():
+    fsm = _at(State.NAV_BLOCK)
+    assert fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, 0.9),)), DT).v > 0
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, 0.3),)), DT)
+    assert fsm.state is State.PICK and cmd.arm == "pick" and cmd.v == 0
+    assert fsm.step(Percept(arm_done=False), DT).arm is None and fsm.state is State.PICK
+    fsm.step(Percept(arm_done=True), DT)
+    assert fsm.state is State.NAV_DEPOSITION
+
+
+def test_at_the_deposition_tag_it_places_and_is_done():
+    fsm = _at(State.NAV_DEPOSITION)
+    assert fsm.step(Percept(tags={1: TagSeen(forward=1.0, lateral=0.0)}), DT).v > 0
+    fsm.step(Percept(tags={1: TagSeen(forward=0.19, lateral=0.0)}), DT)
+    assert fsm.state is State.PLACE
+    assert fsm.step(Percept(), DT).arm == "place"
+    fsm.step(Percept(arm_done=True), DT)
+    assert fsm.state is State.DONE and fsm.step(Percept(), DT) == Command()
+    assert [s for s, _ in fsm.transitions] == [State.NAV_REPOSITORY, State.NAV_DEPOSITION, State.PLACE, State.DONE]

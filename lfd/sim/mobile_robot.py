@@ -39,7 +39,7 @@ class MobileRobotConfig:
     chassis_x: float = -0.03               # chassis centre behind the axle (the Waffle's wheels sit forward)
     base_mass: float = 1.8
     wheel_max: float = 7.9                 # rad/s: 0.26 m/s, the Waffle Pi's top speed
-    arm_mount: tuple[float, float] = (0.06, 0.0)    # arm base on the top plate, base frame x, y
+    arm_mount: tuple[float, float] = (0.08, 0.0)    # arm base on the top plate, base frame x, y
     links: tuple[float, float, float, float, float] = (0.077, 0.128, 0.024, 0.124, 0.126)
     finger_open: float = 0.035             # each finger's travel from the centre line (7 cm opening)
     grip_force: float = 10.0               # N per finger, the Dynamixel gripper's order of force

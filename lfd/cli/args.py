@@ -103,6 +103,14 @@ def hand_yaw(text: str) -> int:
     return int(text)
 
 
+def image_size(text: str) -> tuple[int, int]:
+    """WIDTHxHEIGHT in pixels, e.g. 128x96 (each 16..4096)."""
+    w, sep, h = text.lower().partition("x")
+    if not sep or not w.isdigit() or not h.isdigit() or not (16 <= int(w) <= 4096 and 16 <= int(h) <= 4096):
+        raise argparse.ArgumentTypeError(f"{text!r}: give WIDTHxHEIGHT in pixels, each 16..4096, e.g. 128x96")
+    return int(w), int(h)
+
+
 def device(text: str) -> str:
     """cpu, cuda or cuda:N; cuda only where torch sees a GPU (checked when asked for)."""
     if text == "cpu":

@@ -17,8 +17,8 @@ from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
 from lfd.errors import LfdUserError
-from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, demo_input, hand_yaw, integer, out_dir, real,
-                          repo_id)
+from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, demo_input, hand_yaw, image_size, integer,
+                          out_dir, real, repo_id)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -108,6 +108,9 @@ def _register_rollouts(s: argparse._SubParsersAction) -> None:
                    help="seeded scenes to run (default 10)")
     r.add_argument("--seed", type=SEED, default=0, help="scene i uses seed + i (default 0)")
     r.add_argument("--images", action="store_true", help="record the camera every step (image-based policies)")
+    r.add_argument("--image-size", type=image_size, default=None, metavar="WxH",
+                   help="with --images: record the camera at this size (e.g. 128x96, area-averaged; "
+                        "default the env's); a policy trained on it sees its camera at that size")
     r.add_argument("--env-state", action="store_true",
                    help="pour: record the containers perceived in the first frame and the time since the "
                         "episode began as observation.environment_state")
@@ -171,7 +174,8 @@ def run_rollouts(args) -> int:
 
     job = RolloutJob(args.task, args.policy, args.episodes, args.seed,
                      None if args.from_dataset is None else str(args.from_dataset), args.episode, args.images,
-                     args.env_state, args.only_successful, args.repo_id, args.max_steps, args.hand_yaw)
+                     args.env_state, args.only_successful, args.repo_id, args.max_steps, args.hand_yaw,
+                     args.image_size)
     doc = write_rollouts(job, args.out, progress=not args.no_progress)
     print(f"dataset {args.out}: {doc['kept']} episodes kept of {len(doc['episodes'])} scenes "
           f"({doc['success_rate']:.0%} successful)")

@@ -27,6 +27,7 @@ import numpy as np
 
 from lfd.envs import spec as S
 from lfd.errors import LfdUserError
+from lfd.geometry.crop import fit_image
 
 ROLLOUTS_FILE = "meta/lfd_rollouts.json"
 ENV_STATE = "observation.environment_state"
@@ -47,6 +48,7 @@ class RolloutJob:
     repo_id: str = "lfd/rollouts"
     max_steps: int | None = None
     hand_yaw: int = 0                 # pour planners: one hand yaw in every scene (PolicyOptions.hand_yaw)
+    image_size: tuple[int, int] | None = None   # (width, height) the camera is recorded at; None: the env's
 
 
 def robot_features(cameras: dict[str, tuple[int, int]] | None = None) -> dict:
@@ -63,7 +65,7 @@ def _features(job: RolloutJob, cameras: dict[str, tuple[int, int]]) -> dict:
     from lfd.policies.scene_state import POUR_SCENE_NAMES
 
     cam = CAMERAS[job.task]
-    feats = robot_features({cam: cameras[cam]} if job.images else None)
+    feats = robot_features({cam: job.image_size or cameras[cam]} if job.images else None)
     if job.env_state:
         feats[ENV_STATE] = {"dtype": "float32", "shape": (len(POUR_SCENE_NAMES),), "names": POUR_SCENE_NAMES}
     return feats
@@ -93,7 +95,7 @@ class EpisodeBuffer:
             frame[ENV_STATE] = with_clock(self._env_state, len(self.frames), self.control_dt)
         if self.job.images:
             cam = CAMERAS[self.job.task]
-            frame[f"observation.images.{cam}"] = obs[S.PIXELS][cam]
+            frame[f"observation.images.{cam}"] = fit_image(obs[S.PIXELS][cam], self.job.image_size)
         self.frames.append(frame)
 
 
@@ -118,6 +120,8 @@ def check_job(job: RolloutJob) -> None:
     entry = POLICIES.get(job.policy)
     if job.task not in entry.tasks:
         raise LfdUserError(f"--policy {job.policy}: does not do task '{job.task}' (it does {', '.join(entry.tasks)})")
+    if job.image_size is not None and not job.images:
+        raise LfdUserError("--image-size: only with --images (the size the camera is recorded at)")
     if job.env_state and job.task != "pour":
         raise LfdUserError("--env-state: only the pour has a perceived scene state (its two containers)")
     if job.from_dataset is not None:

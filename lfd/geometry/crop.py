@@ -59,3 +59,14 @@ def crop_to_image(grasp: np.ndarray, window: tuple[int, int, int], size: int) ->
     ox, oy, side = window
     s = side / size
     return np.array([ox + grasp[0] * s, oy + grasp[1] * s, grasp[2] * s, grasp[3]])
+
+
+def fit_image(rgb: np.ndarray, size: tuple[int, int] | None) -> np.ndarray:
+    """The frame at (width, height) by area averaging (what a camera's binned mode gives); the frame
+    itself when `size` is None or already its size.  Rollouts record their camera this way and a
+    checkpoint's camera is fitted alike at run time, so a policy sees what it was trained on."""
+    if size is None or (rgb.shape[1], rgb.shape[0]) == tuple(size):
+        return rgb
+    import cv2
+
+    return cv2.resize(rgb, (int(size[0]), int(size[1])), interpolation=cv2.INTER_AREA)

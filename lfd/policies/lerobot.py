@@ -4,7 +4,8 @@
     policy = make_policy("lerobot", env_info, PolicyOptions(checkpoint="outputs/train/act/checkpoints/last/pretrained_model"))
 
 The checkpoint's own pre- and post-processors run around `select_action`, exactly as in
-lerobot-eval: observations become `observation.images.<camera>` (float, [0, 1], CHW) and
+lerobot-eval: observations become `observation.images.<camera>` (float, [0, 1], CHW, area-averaged
+to the size the checkpoint was trained on when the env's camera is larger) and
 `observation.state` (the 9 joints); its action (8: joint targets and the gripper) goes to the env.
 It looks at every step (`camera_every = 1`) and never finishes by itself: the env's episode
 length ends its trials.
@@ -22,6 +23,7 @@ import numpy as np
 from lfd.envs import spec as S
 from lfd.envs.spec import EnvInfo
 from lfd.errors import LfdUserError
+from lfd.geometry.crop import fit_image
 from lfd.policies.base import PolicyOptions, register_policy
 from lfd.policies.scene_state import CONTAINER_NAMES, POUR_SCENE_NAMES, pour_scene_state, with_clock
 
@@ -69,6 +71,8 @@ class LeRobotPolicy:
             raise LfdUserError(f"--checkpoint {checkpoint}: a state-based policy reads the containers in the roles "
                                "of its human demo; pass that demo's dataset with --dataset")
         self.images = any(k.startswith("observation.images.") for k in cfg.input_features)
+        self.image_sizes = {k.removeprefix("observation.images."): (int(f.shape[2]), int(f.shape[1]))
+                            for k, f in cfg.input_features.items() if k.startswith("observation.images.")}   # (w, h)
         self.camera_every = 1 if self.images else 0
 
     def _check_features(self, cfg, checkpoint: Path) -> None:
@@ -90,8 +94,8 @@ class LeRobotPolicy:
         from lerobot.envs.utils import preprocess_observation
 
         raw = {S.AGENT_POS: obs[S.AGENT_POS]}
-        if self.images:
-            raw[S.PIXELS] = obs[S.PIXELS]
+        if self.images:     # each camera at the size the checkpoint was trained on
+            raw[S.PIXELS] = {cam: fit_image(rgb, self.image_sizes.get(cam)) for cam, rgb in obs[S.PIXELS].items()}
         if self._env_state is not None:
             raw["environment_state"] = with_clock(self._env_state, self._report.steps, self.env_info.control_dt,
                                                   self.scene_width)

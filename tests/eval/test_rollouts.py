@@ -60,11 +60,25 @@ def test_only_successful_refuses_a_set_with_none(pour_dataset, tmp_path, capsys)
     assert "no episode kept" in capsys.readouterr().err and not out.exists() and list(tmp_path.iterdir()) == []
 
 
+def test_rollouts_record_the_camera_at_the_size_asked(pour_dataset, tmp_path):
+    from lfd.datasets.local import open_dataset
+
+    out = tmp_path / "small"
+    assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
+                 "--episodes", "1", "--max-steps", "3", "--images", "--image-size", "64x48", "--out", str(out),
+                 "--no-progress"]) == 0
+    ds = open_dataset(out)
+    assert tuple(ds.meta.features["observation.images.front"]["shape"]) == (48, 64, 3)
+    assert tuple(ds[0]["observation.images.front"].shape) == (3, 48, 64)
+
+
 @pytest.mark.parametrize("argv, fragment", [
     (["--task", "pour", "--policy", "cvrzs_pick"], "does not do task 'pour'"),
     (["--task", "pick", "--policy", "cvrzs_pick", "--env-state"], "only the pour has a perceived scene state"),
     (["--task", "pour", "--policy", "replay"], "--from-dataset"),
     (["--task", "stir", "--policy", "replay"], "invalid choice: 'stir'"),
+    (["--task", "pour", "--policy", "replay", "--from-dataset", "x", "--image-size", "64x48"], "only with --images"),
+    (["--task", "pour", "--policy", "replay", "--image-size", "64"], "give WIDTHxHEIGHT"),
 ])
 def test_bad_rollout_jobs_are_one_line(argv, fragment, tmp_path, capsys):
     assert main(["dataset", "rollouts", *argv, "--out", str(tmp_path / "o")]) == 2

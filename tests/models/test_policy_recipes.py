@@ -12,7 +12,8 @@ from lfd.models.policy_train import PolicyRecipe
 from lfd.policies.scene_state import POUR_SCENE_NAMES
 
 RECIPES = sorted((Path(__file__).parents[2] / "train").glob("policy_*.yaml"))
-SHAPES = {"observation.state": [len(S.STATE_NAMES)], "observation.environment_state": [len(POUR_SCENE_NAMES)]}
+SHAPES = {"observation.state": [len(S.STATE_NAMES)], "observation.environment_state": [len(POUR_SCENE_NAMES)],
+          "observation.images.front": [3, 96, 128]}     # the image recipe's rollouts: --image-size 128x96
 
 
 @pytest.mark.parametrize("path", RECIPES, ids=lambda p: p.name)
@@ -25,4 +26,5 @@ def test_a_recipe_asks_for_what_the_rollouts_give(path):
 
 
 def test_the_recipes_are_found():
-    assert {p.name for p in RECIPES} >= {"policy_pour_state_act.yaml", "policy_pour_joints_act.yaml"}
+    assert {p.name for p in RECIPES} >= {"policy_pour_state_act.yaml", "policy_pour_joints_act.yaml",
+                                         "policy_pour_image_act.yaml"}

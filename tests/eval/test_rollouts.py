@@ -48,7 +48,10 @@ def test_rollouts_are_a_lerobot_dataset_with_their_origin(rollouts, pour_dataset
     scene = ds.hf_dataset.with_format("numpy")["observation.environment_state"][:]
     assert scene[0][3] > 0.02 and scene[0][8] > 0.02          # both containers seen (radii in metres)
     frames = ds.hf_dataset.with_format("numpy")["frame_index"][:]
-    assert np.allclose(scene[:, -1], frames / 30.0, atol=1e-5)     # time_s: the robot's clock, 30 Hz control
+    import lfd.envs
+
+    dt = lfd.envs.make("pour", **doc["env_kwargs"]).unwrapped.env_info.control_dt      # 17 x 2 ms
+    assert np.allclose(scene[:, -1], frames * dt, atol=1e-5)       # time_s: the robot's own clock
     assert np.allclose(scene[:40, :-1], scene[0, :-1])             # the containers of the first frame
     assert main(["dataset", "validate", str(rollouts)]) == 0
 

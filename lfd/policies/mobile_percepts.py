@@ -1,0 +1,67 @@
+"""What the mobile controller perceives, from the head camera's RGB-D frame and its calibration:
+the tags as `TagSeen` (lfd.perception.tags), the distance to the wall straight ahead from depth,
+and a detected block's depth at its box.
+
+    from lfd.policies.mobile_percepts import tags_seen, wall_ahead, block_depth
+    tags = tags_seen(rgb, K, up)                         # {id: TagSeen(forward, lateral)}
+    wall = wall_ahead(depth, K, up)                      # metres, None when depth sees nothing there
+    d = block_depth(depth, (x0, y0, x1, y1))             # metres to the block's near face
+
+Frames: the OpenCV camera (x right, y down, z forward); `up` is world up in that frame (the
+robot's calibrated camera mount on a level base, lfd.sim.mobile_robot.camera_up).  Depth is z
+along the optical axis in metres, 0 = no return (the sensor's noise model leaves holes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfd.policies.mobile_fsm import TagSeen
+
+TAG_SIZE = 0.18              # the seed's tags (section 4.4), the black square's edge
+
+
+def tags_seen(rgb: np.ndarray, K: np.ndarray, up: np.ndarray, tag_size: float = TAG_SIZE) -> dict[int, TagSeen]:
+    """Every tag in view: metres ahead of the camera (the seed's d) and to the right of its axis."""
+    from lfd.perception.tags import detect_tags
+
+    return {t.id: TagSeen(forward=float(t.camera_from_tag[2, 3]), lateral=float(t.camera_from_tag[0, 3]))
+            for t in detect_tags(rgb, K, tag_size, up=up)}
+
+
+def _rays(K: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(N, 3) camera-frame directions with z = 1 through pixels (u, v)."""
+    return np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones_like(u, dtype=float)], axis=1)
+
+
+def wall_ahead(depth: np.ndarray, K: np.ndarray, up: np.ndarray, half_width: float = 0.12,
+               height: tuple[float, float] = (0.0, 0.08)) -> float | None:
+    """Metres, along the floor, to the nearest surface straight ahead between `height` (m above and
+    below the camera) and within `half_width` (m) either side of the heading: the median over the
+    pixels that see there, so a few wrong depths do not stop the robot.  Blocks on the floor lie
+    below the band (the camera is 13 cm up, the blocks 4-5 cm tall); walls fill it."""
+    h, w = depth.shape
+    v, u = np.mgrid[0:h:2, 0:w:2]
+    z = depth[v, u].ravel()
+    ok = z > 0
+    if not ok.any():
+        return None
+    pts = _rays(K, u.ravel()[ok].astype(float), v.ravel()[ok].astype(float)) * z[ok, None]    # (N, 3) camera frame
+    up = np.asarray(up, float) / np.linalg.norm(up)
+    rise = pts @ up                                          # metres above the camera
+    fwd_axis = np.array([0.0, 0.0, 1.0]) - up[2] * up        # the heading, level
+    fwd_axis /= np.linalg.norm(fwd_axis)
+    side = np.cross(up, fwd_axis)
+    ahead, across = pts @ fwd_axis, pts @ side
+    band = (rise >= height[0]) & (rise <= height[1]) & (np.abs(across) <= half_width) & (ahead > 0)
+    return float(np.median(ahead[band])) if band.sum() >= 10 else None
+
+
+def block_depth(depth: np.ndarray, box: tuple[float, float, float, float]) -> float | None:
+    """Metres to a block's near face: a low percentile of the valid depths in the middle of its box
+    (its edges hold floor and background)."""
+    x0, y0, x1, y1 = box
+    cx, cy, hw, hh = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) / 4, (y1 - y0) / 4
+    patch = depth[int(max(cy - hh, 0)):int(cy + hh) + 1, int(max(cx - hw, 0)):int(cx + hw) + 1]
+    z = patch[patch > 0]
+    return float(np.percentile(z, 20)) if z.size >= 3 else None

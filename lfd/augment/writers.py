@@ -29,10 +29,10 @@ def yolo_line(class_id: int, box: tuple[int, int, int, int], width: int, height:
             f"{(x1 - x0) / width:.6f} {(y1 - y0) / height:.6f}")
 
 
-def data_yaml(names: list[str]) -> str:
+def data_yaml(names: list[str], made_by: str = "lfd augment (lfd/augment/__init__.py documents all files)") -> str:
     """ultralytics' dataset card.  No `path:` key: ultralytics then takes the folder of data.yaml,
     so the set can move (pass data.yaml by its absolute path)."""
-    lines = ["# lfd augment: ultralytics detection dataset (lfd/augment/__init__.py documents all files)",
+    lines = [f"# ultralytics detection dataset: {made_by}",
              "train: images/train", "val: images/test", "test: images/test", f"nc: {len(names)}", "names:"]
     return "\n".join(lines + [f"  {i}: {n}" for i, n in enumerate(names)]) + "\n"
 

@@ -3,6 +3,7 @@
     lfd sim scenes
     lfd sim record-demo --scene pour --seed 3 --out demos/seed3
     lfd sim record-demo --seed 4 --out demos/s4 --source cup_small --target bowl --material beads --duration 8
+    lfd sim arena-views --images 2000 --seed 0 --out outputs/arena_views     # blocks5 from the mobile robot
 """
 
 from __future__ import annotations
@@ -57,6 +58,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "or a YAML of lfd.sim.depth_noise.DepthNoise fields (default: the simulator's perfect depth)")
     r.set_defaults(func=run_record)
 
+    v = s.add_parser("arena-views", help="labelled head-camera views of the mobile testbed (a YOLO set)",
+                     description="Render the mobile robot's head camera in seeded testbeds (blocks5 blocks in "
+                     "the repository, the robot 0.3-2.6 m away facing it) and write a YOLO detection set: "
+                     "images/{train,test}/*.png, labels/{train,test}/*.txt from the blocks' visible pixels, "
+                     "data.yaml with the five class names.  Train on it with `lfd train detector --data "
+                     "OUT/data.yaml`.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    v.add_argument("--images", type=integer(1, 200_000, "~1 s a view"), default=200, help="views to render")
+    v.add_argument("--seed", type=SEED, default=0, help="view i uses seed + i")
+    v.add_argument("--size", type=integer(64, 2048), default=416, help="square image side, px")
+    v.add_argument("--test-share", type=real(0.0, 0.5), default=0.1, help="share of views in the test split")
+    v.add_argument("--out", required=True, type=out_dir, help="new (or empty) output folder")
+    v.add_argument("--no-progress", action="store_true", help="no progress bar")
+    v.set_defaults(func=run_arena_views)
+
 
 def _camera(args):
     from dataclasses import replace
@@ -95,6 +110,38 @@ def run_record(args) -> int:
     except ValueError as exc:  # config validation (positions, counts)
         raise LfdUserError(str(exc)) from None
     print(json.dumps(summary, indent=1))
+    return 0
+
+
+def run_arena_views(args) -> int:
+    import cv2
+    from tqdm import tqdm
+
+    from lfd.augment.writers import data_yaml, yolo_line
+    from lfd.fileio import check_out_dir, partial_path, publish
+    from lfd.sim.arena_views import arena_view
+    from lfd.sim.objects import BLOCKS5
+
+    check_out_dir(args.out)
+    tmp = partial_path(args.out)
+    n_test = min(args.images - 1, max(1, int(round(args.images * args.test_share)))) if args.test_share > 0 else 0
+    counts = {"train": 0, "test": 0, "boxes": 0}
+    for split in ("train", "test"):
+        for sub in ("images", "labels"):
+            (tmp / sub / split).mkdir(parents=True, exist_ok=True)
+    for i in tqdm(range(args.images), desc="views", unit="view", disable=args.no_progress):
+        split = "test" if i >= args.images - n_test else "train"
+        rgb, boxes = arena_view(args.seed + i, args.size)
+        stem = f"view_{args.seed + i:06d}"
+        cv2.imwrite(str(tmp / "images" / split / f"{stem}.png"), rgb[:, :, ::-1])
+        lines = [yolo_line(BLOCKS5.index(cls), box, args.size, args.size) for cls, box in boxes]
+        (tmp / "labels" / split / f"{stem}.txt").write_text("".join(f"{ln}\n" for ln in lines))
+        counts[split] += 1
+        counts["boxes"] += len(boxes)
+    (tmp / "data.yaml").write_text(data_yaml(list(BLOCKS5), "lfd sim arena-views (the mobile robot's head camera)"))
+    publish(tmp, args.out)
+    print(f"{args.out}: {counts['train']} train and {counts['test']} test views, {counts['boxes']} blocks labelled; "
+          f"train with `lfd train detector --data {args.out / 'data.yaml'}`")
     return 0
 
 

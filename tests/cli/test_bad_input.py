@@ -35,6 +35,8 @@ CASES = [
     (["sim", "record-demo", "--out", "{tmp}/r", "--fps", "100000"], 2, "argument --fps: 100000: at most 240"),
     (["sim", "record-demo", "--out", "{tmp}/r", "--depth-noise", "{tmp}/none.yaml"], 2, "none.yaml"),
     (["sim", "record-demo", "--out", "{tmp}/r", "--depth-noise", "{file}"], 2, "expected a mapping for DepthNoise"),
+    (["sim", "arena-views", "--out", "{tmp}/v", "--images", "0"], 2, "argument --images: 0"),
+    (["sim", "arena-views", "--out", "{tmp}/v", "--test-share", "0.9"], 2, "argument --test-share"),
     (["sim", "record-demo", "--out", "{tmp}/r", "--n-material", "0"], 2, "argument --n-material"),
     (["sim", "record-demo", "--out", "{tmp}/r", "--camera-config", "{bad}"], 2, "not valid YAML"),
     (["sim", "record-demo", "--out", "{tmp}/r", "--camera-config", "{float_int}"], 2,

@@ -1,0 +1,78 @@
+"""Labelled views of the mobile testbed from the robot's head camera, for training the blocks5
+detector on what the robot will see (seed 002 trained YOLO on its own simulator's images).
+
+    from lfd.sim.arena_views import arena_view
+    rgb, boxes = arena_view(seed=3, size=416)      # boxes: [(class name, (x0, y0, x1, y1) px)]
+
+View `seed`: a testbed of that seed with 1-6 blocks in the repository (sometimes none: views without
+blocks teach the detector what is not one), the robot 0.3-2.6 m from the repository's centre facing
+it within +-25 deg, so blocks fall anywhere in the image.  Boxes are the blocks' visible pixels in a
+segmentation render (occlusion and the image's edges cut them), kept when at least `min_area` px.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from lfd.sim.arena import REPOSITORY, make_arena
+from lfd.sim.mobile_robot import ROBOT
+
+MIN_AREA = 12          # px: smaller specks are not labelled (a block 3 m away is ~ 5 x 5 px at 416)
+
+
+def _start(rng: np.random.Generator, centre: tuple[float, float]) -> tuple[float, float, float]:
+    """A pose 0.3-2.6 m from the repository's centre, inside the testbed, facing it within 25 deg."""
+    for _ in range(1000):
+        r, bearing = rng.uniform(0.3, 2.6), rng.uniform(math.pi * 0.9, math.pi * 1.6)
+        x, y = centre[0] + r * math.cos(bearing), centre[1] + r * math.sin(bearing)
+        if -1.75 < x < 1.75 and -1.25 < y < 1.25:
+            yaw = math.atan2(centre[1] - y, centre[0] - x) + rng.uniform(-0.45, 0.45)
+            return x, y, yaw
+    raise RuntimeError("no robot pose found in the testbed")
+
+
+def arena_view(seed: int, size: int = ROBOT.camera_size, min_area: int = MIN_AREA) -> tuple[np.ndarray, list]:
+    """(H, W, 3) uint8 RGB of the head camera and the visible blocks' boxes."""
+    import mujoco
+
+    rng = np.random.default_rng([seed, 20])
+    n_blocks = int(rng.choice([0, 1, 2, 3, 4, 5, 6], p=[0.1, 0.1, 0.15, 0.2, 0.2, 0.15, 0.1]))
+    centre = make_arena(seed, n_blocks=0).zones[REPOSITORY].centre
+    robot = ROBOT if size == ROBOT.camera_size else _resized(size)
+    arena = make_arena(seed, n_blocks=n_blocks, robot=robot, start=_start(rng, centre))
+    model = arena.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    with mujoco.Renderer(model, size, size) as r:
+        r.update_scene(data, camera="robot/head")
+        rgb = r.render()
+        r.enable_segmentation_rendering()
+        r.update_scene(data, camera="robot/head")
+        seg = r.render()
+    return rgb, _boxes(model, arena.blocks, seg, min_area)
+
+
+def _resized(size: int):
+    from dataclasses import replace
+
+    return replace(ROBOT, camera_size=size)
+
+
+def _boxes(model, blocks: dict[str, str], seg: np.ndarray, min_area: int) -> list:
+    """[(class, (x0, y0, x1, y1))] of each block's segmented pixels (continuous px, edges of pixels)."""
+    import mujoco
+
+    ids, types = seg[..., 0], seg[..., 1]
+    body_of = model.geom_bodyid
+    out = []
+    for name, cls in blocks.items():
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        geoms = np.flatnonzero(body_of == body)
+        mask = (types == mujoco.mjtObj.mjOBJ_GEOM) & np.isin(ids, geoms)
+        if mask.sum() < min_area:
+            continue
+        v, u = np.nonzero(mask)
+        out.append((cls, (int(u.min()), int(v.min()), int(u.max()) + 1, int(v.max()) + 1)))
+    return out

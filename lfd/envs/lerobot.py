@@ -1,4 +1,4 @@
-"""lfd's environments as a LeRobot `EnvConfig`: `lerobot-eval --env.type=lfd --env.task=pour|pick`.
+"""lfd's environments as a LeRobot `EnvConfig`: `lerobot-eval --env.type=lfd --env.task=pour|pick|mobile`.
 
     lerobot-eval --env.discover_packages_path=lfd.envs --env.type=lfd --env.task=pour \\
         --policy.path=outputs/train/act/checkpoints/last/pretrained_model \\
@@ -22,7 +22,7 @@ from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE
 from lfd.envs import ENVS
 from lfd.envs import spec as S
 
-CAMERAS = {"pour": "front", "pick": "top"}
+CAMERAS = {"pour": "front", "pick": "top", "mobile": "head"}
 PICK_SIZE = (640, 480)    # the top camera the pick's models were trained on
 
 
@@ -39,6 +39,7 @@ class LfdEnvConfig(EnvConfig):
     material: str = "beads"
     layout: str = "far"
     pick_target: str | None = None            # pick: the object asked for (None: drawn per scene)
+    mobile_camera_size: int = 416             # mobile: the head camera's square side (px)
     features: dict[str, PolicyFeature] = field(default_factory=dict)
     features_map: dict[str, str] = field(default_factory=dict)
 
@@ -46,9 +47,11 @@ class LfdEnvConfig(EnvConfig):
         if self.task not in CAMERAS:
             raise ValueError(f"--env.task={self.task}: choose one of {', '.join(CAMERAS)}")
         cam = CAMERAS[self.task]
-        w, h = PICK_SIZE if self.task == "pick" else (self.observation_width, self.observation_height)
-        self.features = {ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(len(S.ACTION_NAMES),)),
-                         S.AGENT_POS: PolicyFeature(type=FeatureType.STATE, shape=(len(S.STATE_NAMES),)),
+        w, h = {"pick": PICK_SIZE, "mobile": (self.mobile_camera_size,) * 2}.get(
+            self.task, (self.observation_width, self.observation_height))
+        n_action, n_state = (len(S.ACTION_NAMES), len(S.STATE_NAMES)) if self.task != "mobile" else _mobile_sizes()
+        self.features = {ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(n_action,)),
+                         S.AGENT_POS: PolicyFeature(type=FeatureType.STATE, shape=(n_state,)),
                          f"{S.PIXELS}/{cam}": PolicyFeature(type=FeatureType.VISUAL, shape=(h, w, 3))}
         self.features_map = {ACTION: ACTION, S.AGENT_POS: OBS_STATE, f"{S.PIXELS}/{cam}": f"{OBS_IMAGES}.{cam}"}
 
@@ -64,6 +67,14 @@ class LfdEnvConfig(EnvConfig):
     def gym_kwargs(self) -> dict:
         if self.task == "pick":
             return {"target": self.pick_target, "max_episode_steps": self.episode_length}
+        if self.task == "mobile":
+            return {"camera_size": self.mobile_camera_size, "max_episode_steps": self.episode_length}
         return {"source": self.source, "target": self.target, "material": self.material, "layout": self.layout,
                 "width": self.observation_width, "height": self.observation_height, "control_hz": float(self.fps),
                 "max_episode_steps": self.episode_length}
+
+
+def _mobile_sizes() -> tuple[int, int]:
+    from lfd.envs.mobile import ACTION_NAMES, STATE_NAMES
+
+    return len(ACTION_NAMES), len(STATE_NAMES)

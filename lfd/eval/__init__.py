@@ -4,4 +4,4 @@ task (`pour`, `pick`: its meter, failure reasons and tables), pure metrics (`met
 The task modules register their hooks in `runner.TASKS` when this package imports them.
 """
 
-from lfd.eval import pick, pour  # noqa: F401  register the tasks' hooks
+from lfd.eval import mobile, pick, pour  # noqa: F401  register the tasks' hooks

@@ -135,6 +135,13 @@ def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tupl
     return placed
 
 
+def testbed_zones() -> dict[str, Zone]:
+    """The repository (+x, +y corner) and the deposition zone (the opposite corner): every seed's."""
+    hx, hy = HALF
+    return {REPOSITORY: Zone(REPOSITORY, (hx - ZONE_HALF, hy - ZONE_HALF)),
+            DEPOSITION: Zone(DEPOSITION, (-hx + ZONE_HALF, -hy + ZONE_HALF))}
+
+
 HEADER = """<mujoco model="lfd_mobile">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{dt}" integrator="implicitfast" cone="elliptic" impratio="5"/>
@@ -155,8 +162,7 @@ def make_arena(seed: int, n_blocks: int = 3, robot: MobileRobotConfig = ROBOT, t
     (anywhere in the middle 2 x 1.6 m, any heading) unless `start` (x, y, yaw) is given."""
     rng = np.random.default_rng(seed)
     hx, hy = HALF
-    zones = {REPOSITORY: Zone(REPOSITORY, (hx - ZONE_HALF, hy - ZONE_HALF)),
-             DEPOSITION: Zone(DEPOSITION, (-hx + ZONE_HALF, -hy + ZONE_HALF))}
+    zones = testbed_zones()
     tags = (_wall_tag(0, REPOSITORY, hx, zones[REPOSITORY].centre[1]),
             _wall_tag(1, DEPOSITION, -hx, zones[DEPOSITION].centre[1]))
     blocks = _place_blocks(rng, zones[REPOSITORY], n_blocks, (hx, zones[REPOSITORY].centre[1]))

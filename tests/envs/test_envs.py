@@ -12,7 +12,7 @@ import pytest
 import lfd.envs as E
 from lfd.envs import spec as S
 
-SMALL = {"pour": {"width": 64, "height": 48}, "pick": {}}
+SMALL = {"pour": {"width": 64, "height": 48}, "pick": {}, "mobile": {"camera_size": 64}}
 
 
 def _leaves(obs, path=""):
@@ -35,7 +35,7 @@ def _digest(*objs) -> str:
 def test_tasks_register_with_gymnasium_and_lerobot():
     from lfd.envs.lerobot import LfdEnvConfig
 
-    assert E.ENVS.names() == ["pick", "pour"]
+    assert E.ENVS.names() == ["mobile", "pick", "pour"]
     for task in E.ENVS.names():
         assert E.ENVS.get(task) in gym.registry
         cfg = LfdEnvConfig(task=task)
@@ -43,7 +43,7 @@ def test_tasks_register_with_gymnasium_and_lerobot():
         assert {f.type.name for f in cfg.features.values()} == {"ACTION", "STATE", "VISUAL"}
 
 
-@pytest.mark.parametrize("task", ["pour", "pick"])
+@pytest.mark.parametrize("task", ["pour", "pick", "mobile"])
 def test_reset_gives_lerobots_keys_and_the_same_scene_for_a_seed(task):
     env = E.make(task, **SMALL[task])
     obs, info = env.reset(seed=7)

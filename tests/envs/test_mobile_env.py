@@ -1,0 +1,61 @@
+"""lfd/Mobile-v0: what the robot sees and does, and success as seed 002 counts it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import lfd.envs as E
+from lfd.envs import spec as S
+from lfd.envs.mobile import ACTION_NAMES, STATE_NAMES
+
+
+def test_the_robot_sees_rgbd_and_its_calibration_never_its_place():
+    env = E.make("mobile", camera_size=128)
+    obs, info = env.reset(seed=1)
+    assert set(obs) == {S.PIXELS, S.DEPTH, S.AGENT_POS, S.CAMERA} and obs[S.AGENT_POS].shape == (len(STATE_NAMES),)
+    assert set(obs[S.CAMERA]["head"]) == {"K", "dist", "base_from_camera"}          # no world pose: no localisation
+    K = obs[S.CAMERA]["head"]["K"]
+    assert not np.array_equal(K, env.unwrapped.robot.K) and np.allclose(K, env.unwrapped.robot.K, rtol=0.01, atol=1.0)
+    assert info["target_class"] in env.unwrapped.task_description.replace(" ", "_")
+    start = np.array(info["robot_xy_yaw"])
+    drive = np.r_[obs[S.AGENT_POS][:4], 0.0, 4.0, 4.0]                 # arm held, both wheels forward
+    for _ in range(10):
+        obs, reward, terminated, truncated, info = env.step(drive)
+    moved = np.array(info["robot_xy_yaw"]) - start
+    heading = np.array([np.cos(start[2]), np.sin(start[2])])
+    assert 0.08 < moved[:2] @ heading < 0.14 and len(ACTION_NAMES) == env.action_space.shape[0]   # ~ r w t = 0.13 m
+    env.close()
+
+
+def test_success_is_the_requested_block_let_go_in_the_deposition_zone():
+    import mujoco
+
+    env = E.make("mobile", camera_size=64)
+    _, info = env.reset(seed=2)
+    u = env.unwrapped
+    zone = u._arena.zones["deposition"].centre
+    name = next(n for n, c in u._arena.blocks.items() if c == info["target_class"])
+    adr = u._model.joint(f"{name}_joint").qposadr[0]
+    open_fingers = np.r_[u.env_info.home_q, u.robot.finger_open, 0.0, 0.0]
+    for place, expect in ((zone, True), ((0.0, 0.0), False)):
+        u._data.qpos[adr:adr + 3] = (*place, 0.03)
+        mujoco.mj_forward(u._model, u._data)
+        for _ in range(5):
+            _, reward, terminated, _, info = env.step(open_fingers)
+        assert info["is_success"] is expect and terminated is expect and reward == float(expect)
+    env.close()
+
+
+def test_the_runners_meter_names_why_a_trial_failed():
+    """A robot that stands still never picks its block: the reason says so."""
+    from lfd.eval.runner import TASKS
+
+    env = E.make("mobile", camera_size=64)
+    obs, info = env.reset(seed=3)
+    meter = TASKS.get("mobile").meter(info)
+    for _ in range(3):
+        obs, _, _, _, info = env.step(np.r_[obs[S.AGENT_POS][:4], 0.0, 0.0, 0.0])
+        meter.step(info, obs)
+    success, reason, metrics = meter.finish(info, None)
+    assert not success and reason == "not picked" and metrics.zone_distance_m > 2.0 and metrics.path_m < 0.01
+    env.close()

@@ -111,6 +111,7 @@ class MobileEnv(gym.Env):
         import mujoco
 
         from lfd.sim.arena import make_arena
+        from lfd.sim.render import CameraRenderer
 
         super().reset(seed=seed)
         self.scene_seed = int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
@@ -125,7 +126,7 @@ class MobileEnv(gym.Env):
             mujoco.mj_step(self._model, self._data)
         if self._renderer is not None:            # a renderer is bound to its model: each scene gets its own
             self._renderer.close()
-        self._renderer = mujoco.Renderer(self._model, self.size, self.size)
+        self._renderer = CameraRenderer(self._model, "robot/" + CAMERA, self.size, self.size)
         if self._cal is None:
             self._cal = {**{k: v.copy() for k, v in head_calibration(self.size).items()},
                          "base_from_camera": base_from_camera()}
@@ -163,13 +164,7 @@ class MobileEnv(gym.Env):
         return self._obs(), float(info["is_success"]), bool(info["is_success"]), self._k >= self._max_episode_steps, info
 
     def _render(self) -> dict:
-        r = self._renderer
-        r.update_scene(self._data, camera="robot/" + CAMERA)
-        rgb = r.render().copy()
-        r.enable_depth_rendering()
-        r.update_scene(self._data, camera="robot/" + CAMERA)
-        depth = r.render().astype(np.float32)
-        r.disable_depth_rendering()
+        rgb, depth = self._renderer.rgb(self._data), self._renderer.depth(self._data)
         if self.noise is not None:
             depth = self.noise.apply(depth, rgb, fx=float(self.robot.K[0, 0]),
                                      rng=np.random.default_rng([self.scene_seed, self._k]))

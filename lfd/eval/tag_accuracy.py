@@ -22,16 +22,6 @@ SIDEWAYS = ((0.0, 0.0), (0.3, 0.0), (-0.4, -0.15), (0.2, 0.25), (-0.2, 0.05), (0
 SIZES = (416, 832)
 
 
-def _camera_world(model, data, name: str) -> np.ndarray:
-    import mujoco
-
-    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-    T = np.eye(4)
-    T[:3, :3] = data.cam_xmat[i].reshape(3, 3) @ np.diag([1, -1, -1])     # MuJoCo's camera -> OpenCV's
-    T[:3, 3] = data.cam_xpos[i]
-    return T
-
-
 def view_errors(distance: float, offset: float, heading: float, size: int) -> dict:
     """One view: the tag's truth and what the detector made of it, free and upright."""
     import mujoco
@@ -39,6 +29,7 @@ def view_errors(distance: float, offset: float, heading: float, size: int) -> di
     from lfd.perception.tags import detect_tags
     from lfd.sim.arena import HALF, TAG_SIZE, make_arena
     from lfd.sim.mobile_robot import ROBOT, camera_up
+    from lfd.sim.render import CameraRenderer
 
     robot = replace(ROBOT, camera_size=size)
     arena = make_arena(0, robot=robot)
@@ -47,10 +38,9 @@ def view_errors(distance: float, offset: float, heading: float, size: int) -> di
     model = arena.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    with mujoco.Renderer(model, size, size) as r:
-        r.update_scene(data, camera="robot/head")
-        rgb = r.render()
-    truth = np.linalg.inv(_camera_world(model, data, "robot/head")) @ arena.tags[0].world_from_tag
+    with CameraRenderer(model, "robot/head", size, size) as r:
+        rgb = r.rgb(data)
+        truth = np.linalg.inv(r.world_from_camera(model, data)) @ arena.tags[0].world_from_tag
     row = {"distance": distance, "offset": offset, "heading": heading, "size": size}
     for name, up in (("free", None), ("upright", camera_up(robot))):
         found = [t for t in detect_tags(rgb, robot.K, TAG_SIZE, up=up) if t.id == 0]

@@ -18,6 +18,7 @@ import numpy as np
 
 from lfd.sim.arena import REPOSITORY, make_arena
 from lfd.sim.mobile_robot import ROBOT
+from lfd.sim.render import CameraRenderer
 
 MIN_AREA = 12          # px: smaller specks are not labelled (a block 3 m away is ~ 5 x 5 px at 416)
 
@@ -45,12 +46,8 @@ def arena_view(seed: int, size: int = ROBOT.camera_size, min_area: int = MIN_ARE
     model = arena.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    with mujoco.Renderer(model, size, size) as r:
-        r.update_scene(data, camera="robot/head")
-        rgb = r.render()
-        r.enable_segmentation_rendering()
-        r.update_scene(data, camera="robot/head")
-        seg = r.render()
+    with CameraRenderer(model, "robot/head", size, size) as r:
+        rgb, seg = r.rgb(data), r.segmentation(data)
     return rgb, _boxes(model, arena.blocks, seg, min_area)
 
 
@@ -61,16 +58,14 @@ def _resized(size: int):
 
 
 def _boxes(model, blocks: dict[str, str], seg: np.ndarray, min_area: int) -> list:
-    """[(class, (x0, y0, x1, y1))] of each block's segmented pixels (continuous px, edges of pixels)."""
+    """[(class, (x0, y0, x1, y1))] of each block's pixels in a geom segmentation (continuous px,
+    edges of pixels)."""
     import mujoco
 
-    ids, types = seg[..., 0], seg[..., 1]
-    body_of = model.geom_bodyid
     out = []
     for name, cls in blocks.items():
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
-        geoms = np.flatnonzero(body_of == body)
-        mask = (types == mujoco.mjtObj.mjOBJ_GEOM) & np.isin(ids, geoms)
+        mask = np.isin(seg, np.flatnonzero(model.geom_bodyid == body))
         if mask.sum() < min_area:
             continue
         v, u = np.nonzero(mask)

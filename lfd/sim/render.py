@@ -52,6 +52,15 @@ class CameraRenderer:
         ids[seg[..., 1] != int(self._mujoco.mjtObj.mjOBJ_GEOM)] = -1
         return ids
 
+    def world_from_camera(self, model, data) -> np.ndarray:
+        """4x4 true pose of the camera in the world, OpenCV frame (x right, y down, z forward): the
+        sim's truth, for scoring and tests (MuJoCo's camera looks along -z with +y up)."""
+        i = self._mujoco.mj_name2id(model, self._mujoco.mjtObj.mjOBJ_CAMERA, self.camera)
+        T = np.eye(4)
+        T[:3, :3] = data.cam_xmat[i].reshape(3, 3) @ np.diag([1.0, -1.0, -1.0])
+        T[:3, 3] = data.cam_xpos[i]
+        return T
+
     def close(self) -> None:
         self._r.close()
 

@@ -11,20 +11,11 @@ import pytest
 from lfd.perception.tags import detect_tags
 from lfd.sim.arena import HALF, TAG_SIZE, make_arena
 from lfd.sim.mobile_robot import ROBOT, camera_up
+from lfd.sim.render import CameraRenderer
 
 ROBOT_832 = replace(ROBOT, camera_size=832)     # the head camera's native size (the detector gets 416)
 # (distance of the camera from the repository tag's wall, sideways offset, heading): in view, inside the arena
 VIEWS = [(d, off, yaw) for d in (1.0, 2.0, 3.0) for off, yaw in ((0.0, 0.0), (0.3, 0.0), (-0.2, 0.05))]
-
-
-def _camera_world(model, data, name: str) -> np.ndarray:
-    import mujoco
-
-    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-    T = np.eye(4)
-    T[:3, :3] = data.cam_xmat[i].reshape(3, 3) @ np.diag([1, -1, -1])     # MuJoCo's camera -> OpenCV's
-    T[:3, 3] = data.cam_xpos[i]
-    return T
 
 
 def _view(dist: float, off: float, yaw: float):
@@ -34,10 +25,9 @@ def _view(dist: float, off: float, yaw: float):
     model = arena.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    with mujoco.Renderer(model, 832, 832) as r:
-        r.update_scene(data, camera="robot/head")
-        rgb = r.render()
-    truth = np.linalg.inv(_camera_world(model, data, "robot/head")) @ arena.tags[0].world_from_tag
+    with CameraRenderer(model, "robot/head", 832, 832) as r:
+        rgb = r.rgb(data)
+        truth = np.linalg.inv(r.world_from_camera(model, data)) @ arena.tags[0].world_from_tag
     return rgb, truth
 
 

@@ -10,6 +10,7 @@ import pytest
 from lfd.policies.mobile_percepts import block_depth, tags_seen, wall_ahead
 from lfd.sim.arena import HALF, make_arena
 from lfd.sim.mobile_robot import ROBOT, camera_up
+from lfd.sim.render import CameraRenderer
 
 REPOSITORY_Y = make_arena(4).zones["repository"].centre[1]      # its tag hangs on the +x wall there
 
@@ -23,13 +24,8 @@ def _frame(start, noise: bool):
     model = arena.compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    size = ROBOT.camera_size
-    with mujoco.Renderer(model, size, size) as r:
-        r.update_scene(data, camera="robot/head")
-        rgb = r.render()
-        r.enable_depth_rendering()
-        r.update_scene(data, camera="robot/head")
-        depth = r.render().astype(np.float32)
+    with CameraRenderer(model, "robot/head", ROBOT.camera_size, ROBOT.camera_size) as r:
+        rgb, depth = r.rgb(data), r.depth(data)
     if noise:
         depth = load_depth_noise("default").apply(depth, rgb, fx=ROBOT.K[0, 0], rng=np.random.default_rng(0))
     return arena, data, rgb, depth

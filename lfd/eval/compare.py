@@ -111,10 +111,10 @@ def plot_success_vs_episodes(lines: list[dict], path: Path) -> bool:
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("robot episodes trained on (from one human demo)")
     ax.set_ylabel("success rate (95 % interval)")
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)   # below: clear of the points
     fig.tight_layout()
     tmp = path.with_name(path.stem + ".partial.png")
-    fig.savefig(tmp, dpi=110)
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
     plt.close(fig)
     tmp.replace(path)
     return True

@@ -12,7 +12,8 @@ this machine needs: the dataset read with pyav, no pretrained backbone (the Imag
 not reachable offline), no Hub, no wandb.  Inputs: every feature of the dataset but the action,
 unless the recipe names them (policy.input_features): train/policy_pour_state_act.yaml reads
 observation.environment_state only (the containers perceived in the first frame and the time
-since the episode began), train/policy_pour_joints_act.yaml the joints (observation.state) too.  Writes OUT (lerobot's checkpoints),
+since the episode began), train/policy_pour_joints_act.yaml the joints (observation.state) too.
+--episodes N trains on the dataset's first N episodes.  Writes OUT (lerobot's checkpoints),
 OUT/loss.png, OUT/lerobot_train.log and OUT/lfd_train.json (command, steps, CPU seconds of the
 run, losses).  --resume continues OUT from its last checkpoint.  --processes 2 runs lerobot-train
 under `accelerate launch --multi_gpu --num_processes 2` (lerobot's own multi-process training,

@@ -190,8 +190,11 @@ def training_record(checkpoint: str | Path) -> dict | None:
     """What trained a checkpoint that `train_policy` wrote (OUT/checkpoints/<step>/pretrained_model):
     steps, CPU and wall seconds, the final loss, the dataset and how many of its episodes; None for
     a checkpoint made elsewhere."""
-    out = Path(checkpoint).parents[2]          # as given (a relative path stays relative in results)
-    s = _read_summary(out) or _read_summary(out := Path(checkpoint).resolve().parents[2])
+    out = Path(checkpoint).parents[2]          # as given: a relative path stays relative in results
+    s = _read_summary(out)
+    if not s:                                  # given through a link: the summary is beside the real checkpoint
+        out = Path(checkpoint).resolve().parents[2]
+        s = _read_summary(out)
     if not s:
         return None
     episodes = s.get("episodes_trained")

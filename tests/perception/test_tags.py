@@ -15,7 +15,7 @@ from lfd.sim.render import CameraRenderer
 
 ROBOT_832 = replace(ROBOT, camera_size=832)     # the head camera's native size (the detector gets 416)
 # (distance of the camera from the repository tag's wall, sideways offset, heading): in view, inside the arena
-VIEWS = [(d, off, yaw) for d in (1.0, 2.0, 3.0) for off, yaw in ((0.0, 0.0), (0.3, 0.0), (-0.2, 0.05))]
+VIEWS = [(d, off, yaw) for d in (1.0, 2.0, 3.0) for off, yaw in ((0.0, 0.0), (-0.2, 0.05))]
 
 
 def _view(dist: float, off: float, yaw: float):

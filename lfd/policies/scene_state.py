@@ -16,7 +16,7 @@ containers alone stalled in closed loop (eval/README.md, "Learned policies"): th
 lead the measured joints by the controller's lag, and a policy that under-predicts that lead moves
 slower than its data and closes the gripper short of the grasp.  The robot's own clock is
 something every real robot has.  Checkpoints trained on the 10 values without it keep working
-(`scene_width`).
+(`LeRobotPolicy.scene_width`).
 """
 
 from __future__ import annotations

@@ -22,6 +22,7 @@ zone and the gripper has let it go.  `terminated` when it does; `truncated` at `
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from typing import Any, ClassVar
@@ -59,17 +60,6 @@ def head_calibration(size: int, seed: int = 0) -> dict[str, np.ndarray]:
     return {"K": cal.K, "dist": cal.dist}
 
 
-def base_from_camera() -> np.ndarray:
-    """The head camera's pose on the base (OpenCV frame), from the robot's description."""
-    from lfd.sim.mobile_robot import ROBOT
-
-    p = math.radians(ROBOT.camera_pitch_deg)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([[0.0, -1.0, 0.0], [-math.sin(p), 0.0, -math.cos(p)], [math.cos(p), 0.0, -math.sin(p)]], axis=1)
-    T[:3, 3] = (ROBOT.camera_pos[0], 0.0, ROBOT.camera_pos[1])
-    return T
-
-
 class MobileEnv(gym.Env):
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
     task: ClassVar[str] = "mobile"
@@ -86,7 +76,7 @@ class MobileEnv(gym.Env):
         self.n_blocks, self.size, self.render_mode = int(n_blocks), int(camera_size), render_mode
         self._max_episode_steps, self.camera_every = int(max_episode_steps), int(camera_every)
         self.noise = load_depth_noise(depth_noise)
-        self.robot = ROBOT if self.size == ROBOT.camera_size else _sized(self.size)
+        self.robot = dataclasses.replace(ROBOT, camera_size=self.size)
         self.env_info = S.EnvInfo(self.task, CONTROL_DT, (CAMERA,), (0.0, 0.0, 0.0), (0.0, -0.9, 0.6, 1.6),
                                   robot="lfd_mobile", depth=True)
         hi = np.array([2.8, 1.6, 1.5, 2.0, self.robot.finger_open, self.robot.wheel_max, self.robot.wheel_max])
@@ -111,6 +101,7 @@ class MobileEnv(gym.Env):
         import mujoco
 
         from lfd.sim.arena import make_arena
+        from lfd.sim.mobile_robot import base_from_camera
         from lfd.sim.render import CameraRenderer
 
         super().reset(seed=seed)
@@ -129,7 +120,7 @@ class MobileEnv(gym.Env):
         self._renderer = CameraRenderer(self._model, "robot/" + CAMERA, self.size, self.size)
         if self._cal is None:
             self._cal = {**{k: v.copy() for k, v in head_calibration(self.size).items()},
-                         "base_from_camera": base_from_camera()}
+                         "base_from_camera": base_from_camera(self.robot)}
         self._k = 0
         self._frames = self._render()
         return self._obs(), self._info()
@@ -204,11 +195,3 @@ class MobileEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
         self._model = self._data = self._renderer = None
-
-
-def _sized(size: int):
-    from dataclasses import replace
-
-    from lfd.sim.mobile_robot import ROBOT
-
-    return replace(ROBOT, camera_size=size)

@@ -27,13 +27,12 @@ def view_errors(distance: float, offset: float, heading: float, size: int) -> di
     import mujoco
 
     from lfd.perception.tags import detect_tags
-    from lfd.sim.arena import HALF, TAG_SIZE, make_arena
+    from lfd.sim.arena import HALF, REPOSITORY, TAG_SIZE, make_arena, testbed_zones
     from lfd.sim.mobile_robot import ROBOT, camera_up
     from lfd.sim.render import CameraRenderer
 
     robot = replace(ROBOT, camera_size=size)
-    arena = make_arena(0, robot=robot)
-    y = arena.tags[0].world_from_tag[1, 3] + offset
+    y = testbed_zones()[REPOSITORY].centre[1] + offset          # the repository's tag hangs there
     arena = make_arena(0, robot=robot, start=(HALF[0] - distance - robot.camera_pos[0], y, heading))
     model = arena.compile()
     data = mujoco.MjData(model)

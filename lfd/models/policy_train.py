@@ -69,8 +69,8 @@ def _value(v) -> str:
 
 
 def check_dataset(root: Path, policy_type: str, episodes: int | None = None) -> dict:
-    """The dataset's features, or LfdUserError: a policy needs an action and an image or the scene
-    state, and `episodes` (the first N) no more than the dataset has."""
+    """The dataset's meta/info.json, or LfdUserError: a policy needs an action and an image or the
+    scene state, and `episodes` (the first N) no more than the dataset has."""
     from lfd.datasets.local import check_local
 
     check_local(root)
@@ -86,7 +86,7 @@ def check_dataset(root: Path, policy_type: str, episodes: int | None = None) -> 
     if policy_type == "diffusion" and not any(k.startswith("observation.images.") for k in feats):
         raise LfdUserError(f"--dataset {root}: lerobot's diffusion policy needs an image feature; record the "
                            "rollouts with --images")
-    return feats
+    return info
 
 
 def _launcher(recipe: PolicyRecipe) -> list[str]:
@@ -152,8 +152,7 @@ def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume
                  echo: bool = True) -> dict:
     """Run lerobot-train; returns (and writes OUT/lfd_train.json) the command, steps, CPU time, losses."""
     root, out = Path(root), Path(out)
-    check_dataset(root, recipe.type, recipe.episodes)
-    total = json.loads((root / "meta" / "info.json").read_text())["total_episodes"]
+    total = check_dataset(root, recipe.type, recipe.episodes)["total_episodes"]
     if out.exists() and any(out.iterdir()) and not resume:
         raise LfdUserError(f"--out {out}: exists and is not empty; pass --resume to continue it, or a new folder")
     cmd = command(recipe, root, out, resume)

@@ -13,10 +13,11 @@ segmentation render (occlusion and the image's edges cut them), kept when at lea
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
-from lfd.sim.arena import REPOSITORY, make_arena
+from lfd.sim.arena import REPOSITORY, make_arena, testbed_zones
 from lfd.sim.mobile_robot import ROBOT
 from lfd.sim.render import CameraRenderer
 
@@ -40,8 +41,8 @@ def arena_view(seed: int, size: int = ROBOT.camera_size, min_area: int = MIN_ARE
 
     rng = np.random.default_rng([seed, 20])
     n_blocks = int(rng.choice([0, 1, 2, 3, 4, 5, 6], p=[0.1, 0.1, 0.15, 0.2, 0.2, 0.15, 0.1]))
-    centre = make_arena(seed, n_blocks=0).zones[REPOSITORY].centre
-    robot = ROBOT if size == ROBOT.camera_size else _resized(size)
+    centre = testbed_zones()[REPOSITORY].centre
+    robot = replace(ROBOT, camera_size=size)
     arena = make_arena(seed, n_blocks=n_blocks, robot=robot, start=_start(rng, centre))
     model = arena.compile()
     data = mujoco.MjData(model)
@@ -49,12 +50,6 @@ def arena_view(seed: int, size: int = ROBOT.camera_size, min_area: int = MIN_ARE
     with CameraRenderer(model, "robot/head", size, size) as r:
         rgb, seg = r.rgb(data), r.segmentation(data)
     return rgb, _boxes(model, arena.blocks, seg, min_area)
-
-
-def _resized(size: int):
-    from dataclasses import replace
-
-    return replace(ROBOT, camera_size=size)
 
 
 def _boxes(model, blocks: dict[str, str], seg: np.ndarray, min_area: int) -> list:

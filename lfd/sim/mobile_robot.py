@@ -67,13 +67,21 @@ class MobileRobotConfig:
 ROBOT = MobileRobotConfig()
 
 
-def camera_up(c: MobileRobotConfig = ROBOT):
-    """World up in the head camera's OpenCV frame for a base standing level: the robot's own
-    description, as a real robot's URDF and its floor give it."""
+def base_from_camera(c: MobileRobotConfig = ROBOT):
+    """4x4 pose of the head camera (OpenCV frame: x right, y down, z forward) on the base (x forward,
+    z up): the robot's description of its camera mount, pitched down by `camera_pitch_deg`."""
     import numpy as np
 
     p = math.radians(c.camera_pitch_deg)
-    return np.array([0.0, -math.cos(p), -math.sin(p)])
+    T = np.eye(4)
+    T[:3, :3] = np.stack([[0.0, -1.0, 0.0], [-math.sin(p), 0.0, -math.cos(p)], [math.cos(p), 0.0, -math.sin(p)]], axis=1)
+    T[:3, 3] = (c.camera_pos[0], 0.0, c.camera_pos[1])
+    return T
+
+
+def camera_up(c: MobileRobotConfig = ROBOT):
+    """World up in the head camera's OpenCV frame for a base standing level (the mount's z row)."""
+    return base_from_camera(c)[2, :3].copy()
 
 
 def _f(*v: float) -> str:

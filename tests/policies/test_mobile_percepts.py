@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from lfd.policies.mobile_percepts import block_depth, tags_seen, wall_ahead
-from lfd.sim.arena import HALF, make_arena
+from lfd.sim.arena import HALF, make_arena, testbed_zones
 from lfd.sim.mobile_robot import ROBOT, camera_up
 from lfd.sim.render import CameraRenderer
 
-REPOSITORY_Y = make_arena(4).zones["repository"].centre[1]      # its tag hangs on the +x wall there
+REPOSITORY_Y = testbed_zones()["repository"].centre[1]      # its tag hangs on the +x wall there
 
 
 def _frame(start, noise: bool):

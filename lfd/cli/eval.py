@@ -18,6 +18,7 @@ from lfd.cli.registry import register_group
 SUBCOMMANDS: dict[str, str] = {
     "compare": "lfd.cli.eval_compare",
     "detector": "lfd.cli.eval_detector",
+    "mobile": "lfd.cli.eval_mobile",
     "pick": "lfd.cli.eval_pick",
     "pour": "lfd.cli.eval_pour",
     "run": "lfd.cli.eval_run",

@@ -10,7 +10,8 @@ of the requested class from the material repository into the deposition zone.
 Action (7,): waist, shoulder, elbow, wrist position targets (rad), each finger's opening (m, 0 to
 `finger_open`), left and right wheel speeds (rad/s), held for one control step (0.1 s).
 Observation: `pixels/head` (S, S, 3) uint8 and `depth/head` (S, S) float32 metres (0 = no return,
-the depth sensor's noise model of the pour, `depth_noise`), `agent_pos` (8,): the 4 arm joints,
+the depth sensor's noise model of the pour, `depth_noise`, with the head camera's
+minimum range HEAD_MIN_RANGE), `agent_pos` (8,): the 4 arm joints,
 2 fingers and 2 wheel speeds as the encoders report them, `camera/head`: K and dist from a
 checkerboard calibration of the camera (lfd.sim.calibration's procedure) and `base_from_camera`
 from the robot's description (its camera mount).  No pose of the robot in the world: it has no
@@ -38,6 +39,10 @@ CAMERA = "head"
 CONTROL_DT = 0.1                    # s per action; 50 physics steps of 2 ms
 
 
+# The head camera's nearest depth: a D435-class stereo camera streaming ~420 px has a min-Z of
+# ~0.105 m (0.2 m at full resolution, the pour's default), so a block in the gripper's reach
+# (~0.16 m ahead of the camera) still has depth.
+HEAD_MIN_RANGE = 0.105
 SENSOR_PX = 832                     # the head camera's native square side: calibrated there, streamed binned
 
 
@@ -76,6 +81,8 @@ class MobileEnv(gym.Env):
         self.n_blocks, self.size, self.render_mode = int(n_blocks), int(camera_size), render_mode
         self._max_episode_steps, self.camera_every = int(max_episode_steps), int(camera_every)
         self.noise = load_depth_noise(depth_noise)
+        if str(depth_noise) == "default":          # the head camera's own minimum range (HEAD_MIN_RANGE)
+            self.noise = dataclasses.replace(self.noise, min_range_m=HEAD_MIN_RANGE)
         self.robot = dataclasses.replace(ROBOT, camera_size=self.size)
         self.env_info = S.EnvInfo(self.task, CONTROL_DT, (CAMERA,), (0.0, 0.0, 0.0), (0.0, -0.9, 0.6, 1.6),
                                   robot="lfd_mobile", depth=True)

@@ -6,8 +6,9 @@ why a trial failed, from the simulator's truth in `info` (scoring only).
 
 Reasons: "ok"; "not picked" (no block of the class ever left the floor); "dropped" (one was lifted
 but lies outside the deposition zone); "still held" (in or over the zone, the gripper not
-opened).  The policy's own report, when it gives a failure mode of the seed's (navigation,
-detection, depth), is kept in the row beside it.
+opened); each with the seed's failure mode in brackets from the FSM's final state in the
+policy's report (`state`): navigation (a tag not reached), detection (the block not found or
+lost), depth (the arm went for the block and lifted nothing: it was not where its depth put it).
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ import numpy as np
 
 from lfd.eval.runner import TASKS, TaskHooks
 
+NOT_PICKED = {"NAV_REPOSITORY": "navigation: the repository's tag not reached",
+              "NAV_BLOCK": "detection: the block not found or lost"}    # else the arm went for it: depth
 LIFTED = 0.03            # metres above the floor: the block is off the ground (the blocks stand 4-5 cm)
 
 
@@ -56,9 +59,13 @@ class MobileMeter:
                           round(math.dist(xyz[:2], zone.centre), 4), round(self.path, 3))
         if info["is_success"]:
             return True, "ok", m
+        state = getattr(report, "state", None)          # None: a policy that does not report its FSM
         if not self.lifted:
-            return False, "not picked", m
-        return False, "still held" if zone.contains(xyz[:2]) or xyz[2] > LIFTED else "dropped", m
+            if state is None:
+                return False, "not picked", m
+            return False, "not picked (" + NOT_PICKED.get(state, "depth: the arm closed beside the block") + ")", m
+        what = "still held" if zone.contains(xyz[:2]) or xyz[2] > LIFTED else "dropped"
+        return False, what + (" (navigation: the deposition's tag not reached)" if state == "NAV_DEPOSITION" else ""), m
 
 
 TASKS.register("mobile")(TaskHooks("mobile", MobileMeter, log_every=2))

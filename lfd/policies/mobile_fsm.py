@@ -11,7 +11,9 @@ States: 1 NAV_REPOSITORY (drive at the repository's tag until it is `repository_
 3 PICK (the arm's pick sequence), 4 NAV_DEPOSITION (the deposition tag, to `deposition_stop`),
 5 PLACE (the arm's place sequence), then DONE.  Recoveries (Figure 4.3(d)): the tag or block of
 the state out of sight -> ROTATE in place until it is back; in states 1, 2 and 4 a wall nearer
-than `wall_stop` ahead -> BACK_OFF for `back_off_s`, then the state again.
+than `wall_stop` ahead -> BACK_OFF for `back_off_s`, then the state again.  A target missing
+for under `lost_grace_s` (a frame or few the detector or tag detector missed) keeps the last
+command; the rotation turns towards the side it was last seen on.
 
 Eq. 4.1: omega = (213 - centroid_x) / 45 rad/s on 416 px images, clamped to +-0.05 rad/s.  Here
 213, the seed's "midpoint", is the optical centre of the calibrated camera ((416 - 1) / 2 = 207.5
@@ -78,12 +80,16 @@ class FSMConfig:
     repository_stop: float = 0.3         # the seed's i for state 1 (Figure 4.3(a))
     deposition_stop: float = 0.2         # ... and for state 4
     grasp_depth: float = 0.32            # block this far ahead of the camera: in the arm's reach
-    v_max: float = 0.15
+    v_max: float = 0.2
     k_heading: float = 1.2               # rad/s per rad of bearing to a tag
     omega_max: float = 0.5               # driving towards a tag
     block_omega_max: float = 0.05        # eq. 4.1's clamp
     block_centred_px: float = 12.0       # drive forward only once the block is this near the centre (416 px)
-    rotate_omega: float = 0.4            # rotate-recovery speed
+    rotate_omega: float = 0.4            # rotate-recovery speed, towards the side the target was last seen
+    lost_grace_s: float = 0.5            # a target missing this briefly (detector or tag flicker): the last command goes on
+    grasp_tol: float = 0.01              # the block's depth within this of grasp_depth: pick
+    stop_tol: float = 0.015              # a tag within this of its stop distance: arrived (closer, it leaves the view)
+    v_min: float = 0.02                  # the slowest approach (a proportional approach alone never arrives)
     wall_stop: float = 0.25
     back_off_s: float = 1.5
     back_off_v: float = -0.1
@@ -95,17 +101,22 @@ class MobileFSM:
         self.state, self.recovery = State.NAV_REPOSITORY, Recovery.NONE
         self._back_off_left = 0.0
         self._arm_started = False
+        self._dt, self._unseen_s, self._last, self._side = 0.1, float("inf"), Command(), 1.0
+        self._last_forward: float | None = None      # the target tag's distance when last seen
         self.transitions: list[tuple[State, Recovery]] = [(self.state, self.recovery)]
 
     def _set(self, state: State | None = None, recovery: Recovery | None = None) -> None:
         state = self.state if state is None else state
         recovery = self.recovery if recovery is None else recovery
         if (state, recovery) != (self.state, self.recovery):
+            if state is not self.state:                  # a new target: nothing of the last one is remembered
+                self._unseen_s, self._last, self._side = float("inf"), Command(), 1.0
             self.state, self.recovery = state, recovery
             self.transitions.append((state, recovery))
 
     def step(self, p: Percept, dt: float) -> Command:
         """One control step: the command for the base or the arm, after any transition."""
+        self._dt = dt
         if self.state in (State.PICK, State.PLACE):
             return self._arm(p)
         if self.state is State.DONE:
@@ -126,29 +137,44 @@ class MobileFSM:
         return self._to_tag(p.tags.get(tag), stop)
 
     def _target_close(self, p: Percept) -> bool:
-        """Near its goal the wall is meant to be close (the tags hang on walls): no back-off then."""
+        """Near its goal the wall is meant to be close (the tags hang on walls): no back-off then,
+        nor while the target was seen within `lost_grace_s` (a frame the detector missed)."""
+        recent = self._unseen_s + self._dt <= self.cfg.lost_grace_s
         if self.state is State.NAV_BLOCK:
-            return self._block(p) is not None
+            return self._block(p) is not None or recent
         tag = self.cfg.repository_tag if self.state is State.NAV_REPOSITORY else self.cfg.deposition_tag
-        return tag in p.tags and p.tags[tag].forward < 2 * self.cfg.repository_stop
+        forward = p.tags[tag].forward if tag in p.tags else (self._last_forward if recent else None)
+        return forward is not None and forward < 2 * self.cfg.repository_stop
 
-    def _rotate(self) -> Command:
+    def _lost(self) -> Command:
+        """The target out of sight: the last command for `lost_grace_s`, then rotate towards the
+        side it was last seen on (Figure 4.3(d))."""
+        self._unseen_s += self._dt
+        if self._unseen_s <= self.cfg.lost_grace_s:
+            return self._last
         self._set(recovery=Recovery.ROTATE)
-        return Command(omega=self.cfg.rotate_omega)
+        return Command(omega=self.cfg.rotate_omega * self._side)
+
+    def _seen(self, cmd: Command) -> Command:
+        self._unseen_s, self._last = 0.0, cmd
+        if cmd.omega:
+            self._side = 1.0 if cmd.omega > 0 else -1.0
+        return cmd
 
     def _to_tag(self, tag: TagSeen | None, stop: float) -> Command:
         """Figure 4.3(a): face the tag and drive while d > i; then the state's next."""
         if tag is None:
-            return self._rotate()
+            return self._lost()
         self._set(recovery=Recovery.NONE)
-        if tag.forward <= stop:
+        if tag.forward <= stop + self.cfg.stop_tol:
             self._set(State.NAV_BLOCK if self.state is State.NAV_REPOSITORY else State.PLACE)
             self._arm_started = False
             return Command()
         bearing = -tag.lateral / tag.forward               # rad, positive: the tag is to the left
         omega = max(-self.cfg.omega_max, min(self.cfg.omega_max, self.cfg.k_heading * bearing))
-        v = min(self.cfg.v_max, tag.forward - stop) if abs(bearing) < 0.35 else 0.0
-        return Command(v=v, omega=omega)
+        v = max(self.cfg.v_min, min(self.cfg.v_max, tag.forward - stop)) if abs(bearing) < 0.35 else 0.0
+        self._last_forward = tag.forward
+        return self._seen(Command(v=v, omega=omega))
 
     def _block(self, p: Percept) -> BlockSeen | None:
         mine = [b for b in p.blocks if b.cls == self.block_class]
@@ -158,17 +184,18 @@ class MobileFSM:
         """Figure 4.3(b), eq. 4.1: turn the block to the image centre, then drive to grasp range."""
         block = self._block(p)
         if block is None:
-            return self._rotate()
+            return self._lost()
         self._set(recovery=Recovery.NONE)
         error_px = ((p.image_width - 1) / 2 - block.centroid_x) * 416 / p.image_width   # eq. 4.1's 213 - centroid_x
         omega = max(-self.cfg.block_omega_max, min(self.cfg.block_omega_max, error_px / 45))
-        if block.depth is not None and block.depth <= self.cfg.grasp_depth and abs(error_px) < self.cfg.block_centred_px:
+        gap = None if block.depth is None else block.depth - self.cfg.grasp_depth
+        if gap is not None and gap <= self.cfg.grasp_tol and abs(error_px) < self.cfg.block_centred_px:
             self._set(State.PICK)
             self._arm_started = False
             return self._arm(p)
         centred = abs(error_px) < 3 * self.cfg.block_centred_px
-        v = 0.0 if not centred or block.depth is None else min(self.cfg.v_max, block.depth - self.cfg.grasp_depth)
-        return Command(v=v, omega=omega)
+        v = 0.0 if not centred or gap is None else max(self.cfg.v_min, min(self.cfg.v_max, gap))
+        return self._seen(Command(v=v, omega=omega))
 
     def _arm(self, p: Percept) -> Command:
         """Figure 4.3(c): start the state's arm sequence once, wait for it, then the next state."""

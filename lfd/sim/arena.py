@@ -29,7 +29,8 @@ from lfd.sim.objects import BLOCKS5, object_body, object_spec
 HALF = (2.0, 1.5)                 # inner half extents of the testbed, metres
 WALL_HEIGHT, WALL_HALF_T = 0.3, 0.01
 TAG_SIZE = 0.18                   # black square's edge (seed 002, section 4.4)
-TAG_HEIGHT = 0.13                 # centre above the floor: the camera's height, so that 0.2 m away it is in view
+TAG_HEIGHT = 0.115                # centre above the floor: the board (22.5 cm) just clears it, and 0.2 m away the
+                                  # tag and its border are in view of the head camera (13 cm up, pitched 5 deg down)
 TAG_FAMILY = "tag36h11"
 ZONE_HALF = 0.35                  # each zone is a 0.7 x 0.7 m floor patch in its corner
 REPOSITORY, DEPOSITION = "repository", "deposition"
@@ -119,19 +120,29 @@ def _zone_xml(z: Zone, rgba: str) -> str:
             f'0.0005" rgba="{rgba}" contype="0" conaffinity="0"/>')
 
 
+CLEAR_HALF = 0.2                  # the strip the robot drives along to the repository's tag: its half width
+
+
 def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tuple[float, float]) -> list:
     """n (class, x, y, yaw) in the zone, 12 cm apart, outside the strip in front of the tag the robot
-    drives along (|y - keep_clear_y| > 0.12), at least 0.2 m from the wall."""
+    drives along (|y - keep_clear_y| > CLEAR_HALF: the base is 31 cm wide), at least 0.2 m from the
+    wall.  Cubes and spheres lie at any yaw; a cylinder (a 10 cm bar) points across the strip
+    within +-15 deg, as bars are stocked on a rack, because the 4-DoF arm has no wrist roll and
+    its 7 cm gripper closes only across a bar that points at it."""
     placed: list = []
     for _ in range(2000):
         if len(placed) == n:
             break
         x = rng.uniform(zone.centre[0] - zone.half + 0.05, zone.centre[0] + zone.half - 0.05)
         y = rng.uniform(zone.centre[1] - zone.half + 0.05, zone.centre[1] + zone.half - 0.05)
-        if abs(y - keep_clear[1]) < 0.12 or abs(x - keep_clear[0]) < 0.2:
+        if abs(y - keep_clear[1]) < CLEAR_HALF or abs(x - keep_clear[0]) < 0.2:
             continue
         if all(math.hypot(x - p[1], y - p[2]) > 0.12 for p in placed):
-            placed.append((BLOCKS5[int(rng.integers(len(BLOCKS5)))], x, y, float(rng.uniform(-math.pi, math.pi))))
+            cls = BLOCKS5[int(rng.integers(len(BLOCKS5)))]
+            yaw = float(rng.uniform(-math.pi, math.pi))
+            if cls.endswith("cylinder"):
+                yaw = math.pi / 2 + math.radians(15) * yaw / math.pi     # the same draw, squeezed to +-15 deg
+            placed.append((cls, x, y, yaw))
     return placed
 
 

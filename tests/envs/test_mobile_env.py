@@ -58,4 +58,8 @@ def test_the_runners_meter_names_why_a_trial_failed():
         meter.step(info, obs)
     success, reason, metrics = meter.finish(info, None)
     assert not success and reason == "not picked" and metrics.zone_distance_m > 2.0 and metrics.path_m < 0.01
+    from lfd.policies.mobile import MobileReport
+
+    assert meter.finish(info, MobileReport(state="NAV_BLOCK"))[1] == "not picked (detection: the block not found or lost)"
+    assert meter.finish(info, MobileReport(state="NAV_DEPOSITION"))[1].startswith("not picked (depth")
     env.close()

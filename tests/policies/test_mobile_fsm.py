@@ -20,7 +20,9 @@ def test_it_drives_at_the_repository_tag_and_stops_at_0_3_m():
     fsm = MobileFSM("red_cube")
     cmd = fsm.step(Percept(tags={0: TagSeen(forward=2.0, lateral=0.2)}), DT)    # the tag right of centre
     assert cmd.v > 0 and cmd.omega < 0 and fsm.state is State.NAV_REPOSITORY
-    assert fsm.step(Percept(tags={1: TagSeen(2.0, 0.0)}), DT).v == 0             # the other zone's tag: not it
+    for _ in range(round(fsm.cfg.lost_grace_s / DT) + 1):                          # the other zone's tag: not it
+        cmd = fsm.step(Percept(tags={1: TagSeen(2.0, 0.0)}), DT)
+    assert cmd.v == 0 and fsm.recovery is Recovery.ROTATE
     assert fsm.step(Percept(tags={0: TagSeen(forward=0.29, lateral=0.0)}), DT).v == 0
     assert fsm.state is State.NAV_BLOCK
 
@@ -31,6 +33,23 @@ def test_a_lost_tag_rotates_until_it_is_back():
     assert fsm.recovery is Recovery.ROTATE and cmd.v == 0 and cmd.omega > 0
     fsm.step(FAR_REPO, DT)
     assert fsm.recovery is Recovery.NONE and fsm.state is State.NAV_REPOSITORY
+
+
+def test_a_target_missed_briefly_keeps_the_last_command_then_rotates_towards_where_it_was():
+    fsm = _at(State.NAV_BLOCK)
+    seen = fsm.step(Percept(blocks=(BlockSeen("red_cube", 400, 0.8),)), DT)       # right of centre: turning right
+    grace = round(fsm.cfg.lost_grace_s / DT)
+    assert all(fsm.step(Percept(), DT) == seen for _ in range(grace)) and fsm.recovery is Recovery.NONE
+    cmd = fsm.step(Percept(), DT)
+    assert fsm.recovery is Recovery.ROTATE and cmd.omega < 0 and cmd.v == 0
+
+
+def test_the_approach_to_a_block_never_crawls_below_v_min():
+    fsm = _at(State.NAV_BLOCK)
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 207.5, fsm.cfg.grasp_depth + 0.012),)), DT)
+    assert cmd.v == fsm.cfg.v_min and fsm.state is State.NAV_BLOCK
+    fsm.step(Percept(blocks=(BlockSeen("red_cube", 207.5, fsm.cfg.grasp_depth + 0.008),)), DT)
+    assert fsm.state is State.PICK
 
 
 @pytest.mark.parametrize("state", [State.NAV_REPOSITORY, State.NAV_BLOCK, State.NAV_DEPOSITION])

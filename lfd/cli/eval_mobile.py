@@ -1,0 +1,75 @@
+"""`lfd eval mobile`: seed 002's material retrieval on lfd's mobile manipulator (lfd/Mobile-v0):
+find the repository by its tag, the requested block by the detector, pick it, carry it to the
+deposition zone's tag and put it down; the seed's five-state controller (`mobile_fsm`).
+
+    lfd eval mobile --depth rgbd --trials 50 --seed 3000 --detector outputs/mobile/detector
+    lfd eval mobile --depth mono --depth-model outputs/mobile/depth --trials 50 --seed 3000
+    lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
+
+Trial i resets the testbed with seed S + i: the repository's block classes and places, the
+requested class (one of those there), the robot's start.  As in the seed's simulations one block
+stands in the repository (`--blocks` for more).  A trial succeeds when a block of the requested
+class rests inside the deposition zone and the gripper has let it go; a failure gives what
+happened (not picked, dropped, still held) and the seed's mode (navigation, detection, depth).
+Writes OUT.md and OUT.json (default eval/results/mobile_<depth>).  Develop on seeds below 1000;
+report on a fresh range you did not tune on.  About a CPU-minute a trial here.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, check_writable, integer, out_dir, out_stem
+
+DEFAULT_DETECTOR = Path("outputs/mobile/detector")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("mobile", help="vision-only mobile pick and place: tags, detector, depth, five-state machine "
+                       "(seed 002)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--depth", choices=("rgbd", "mono"), default="rgbd",
+                   help="depth at the blocks: the RGB-D camera's, or a monocular network's (--depth-model)")
+    p.add_argument("--arm", choices=("open", "closed"), default="closed",
+                   help="open: the seed's predetermined arm poses; closed: aimed at the block's 3D position (default)")
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about a CPU-minute a trial; split by --seed"), default=3,
+                   help="seeded trials (default 3)")
+    p.add_argument("--seed", type=SEED, default=0, help="trial i uses seed + i (default 0)")
+    p.add_argument("--blocks", type=integer(1, 6, "the repository holds 1-6"), default=1,
+                   help="blocks in the repository (default 1, as in the seed's simulations)")
+    p.add_argument("--detector", type=Path, default=DEFAULT_DETECTOR,
+                   help=f"`lfd train detector` folder for the arena's blocks (default {DEFAULT_DETECTOR})")
+    p.add_argument("--depth-model", type=Path, help="--depth mono: a `lfd train depth` folder")
+    p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1, help="trials in parallel processes (default 1)")
+    p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None,
+                   help="control steps (0.1 s) before a trial is cut (env default 1800)")
+    p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: the head camera, the base's path, the block")
+    p.add_argument("--out", type=out_stem, help="results stem: OUT.md, OUT.json (default eval/results/mobile_<depth>)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from lfd.cli.main import command_line
+    from lfd.errors import LfdUserError
+    from lfd.eval.report import trials_page, write_report
+    from lfd.eval.runner import Episode, run_trials_parallel
+    from lfd.models.detector.backends import load_detector
+    from lfd.policies import PolicyOptions
+
+    load_detector(args.detector)                      # not a detector folder: one line before any trial
+    if args.depth == "mono" and args.depth_model is None:
+        raise LfdUserError("--depth mono needs --depth-model DIR (train one with `lfd train depth`)")
+    out = args.out or Path(f"eval/results/mobile_{args.depth}")
+    check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
+    opts = PolicyOptions(detector=args.detector, depth=args.depth, depth_model=args.depth_model, arm=args.arm)
+    env_kwargs = {"n_blocks": args.blocks, **({} if args.max_steps is None else {"max_episode_steps": args.max_steps})}
+    episodes = [Episode(args.seed + i) for i in range(args.trials)]
+    trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
+                                 rerun_dir=args.rerun_dir, progress=not args.no_progress)
+    body, payload = trials_page(trials)
+    title = f"Mobile pick and place (seed 002), {args.depth} depth, {args.arm}-loop arm"
+    md, js = write_report(out, title, command_line(args), body, payload)
+    ok = sum(t.success for t in trials)
+    print(f"success {ok}/{len(trials)} ({100 * ok / len(trials):.0f}%) -> {md}, {js}")
+    return 0

@@ -1,0 +1,236 @@
+"""`mobile_fsm`: seed 002's vision-only controller on `lfd/Mobile-v0`: the head camera's tags
+(lfd.perception.tags), the blocks5 detector's boxes and the depth at them feed the five-state
+machine (lfd.policies.mobile_fsm), whose base commands become wheel speeds and whose arm states
+run the pick and place sequences (lfd.policies.mobile_arm).
+
+    from lfd.policies import PolicyOptions, make_policy
+    policy = make_policy("mobile_fsm", env.unwrapped.env_info, PolicyOptions(detector=Path("outputs/mobile/detector")))
+    policy.reset(obs, env.unwrapped.task_description)      # "move the red cube from ..."
+    action = policy.act(obs)                               # (7,): arm targets, fingers, wheel speeds
+
+What it reads: the RGB-D frame, the calibrated K and the camera mount (`camera/head`), the task
+text; never the simulator's state.  Depth at a block comes from the RGB-D camera (`depth="rgbd"`)
+or from a monocular network (`depth="mono"`, `lfd train depth`), the only difference between the
+seed's two simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
+with the block at a fixed reach straight ahead; the waist stays at 0); "closed" aims the waist and
+the reach at the block's 3D position back-projected from its depth when the base stops.
+
+`report()`: the FSM's transitions and final state, the percepts' counts and where the arm aimed,
+from which lfd.eval.mobile names the seed's failure mode of a trial that went wrong.  Units: metres, seconds, radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from lfd.envs import spec as S
+from lfd.policies.base import PolicyOptions, register_policy
+from lfd.policies.mobile_arm import CARRY, Waypoint, pick_sequence, place_sequence
+from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
+from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
+
+CAMERA = "head"
+CONTROL_DT = 0.1
+DEPTH_MODES = ("rgbd", "mono")
+ARM_MODES = ("open", "closed")
+GRASP_REACH = 0.21            # m ahead of the waist axis: the open-loop arm's predetermined pick
+PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
+# Each class's extent along the approach (the near face to the centre, m) and its height: the
+# blocks of seed 002's Table 4.1 (lfd.sim.objects; a lying cylinder's axis points at the robot).
+BLOCK_HALF_DEPTH = {"red_cube": 0.02, "green_cube": 0.02, "red_sphere": 0.025, "red_cylinder": 0.05,
+                    "green_cylinder": 0.05}
+BLOCK_HEIGHT = {"red_cube": 0.04, "green_cube": 0.04, "red_sphere": 0.05, "red_cylinder": 0.05,
+                "green_cylinder": 0.05}
+
+
+def target_class(task: str, names: tuple[str, ...] = tuple(BLOCK_HEIGHT)) -> str:
+    """The block class the task text asks for ("move the red cube ..." -> "red_cube")."""
+    text = task.lower().replace("_", " ")
+    found = [n for n in names if n.replace("_", " ") in text]
+    if len(found) != 1:
+        raise ValueError(f"task {task!r} names {len(found)} of the block classes {', '.join(names)}; name one")
+    return found[0]
+
+
+def wheel_speeds(v: float, omega: float, c: MobileRobotConfig = ROBOT) -> tuple[float, float]:
+    """(left, right) wheel rad/s of a differential drive for forward v (m/s) and yaw rate omega."""
+    half = c.track / 2
+    return (v - omega * half) / c.wheel_radius, (v + omega * half) / c.wheel_radius
+
+
+def grasp_depth(cls: str, c: MobileRobotConfig = ROBOT, reach: float = GRASP_REACH) -> float:
+    """Depth (along the camera's axis, m) of a block's near face when its centre is `reach` ahead
+    of the waist axis: where the open-loop arm's pick closes on it."""
+    ahead = c.arm_mount[0] + reach - c.camera_pos[0]
+    return (ahead - BLOCK_HALF_DEPTH[cls]) * math.cos(math.radians(c.camera_pitch_deg))
+
+
+def expand(waypoints: list[Waypoint], start: tuple[float, ...], waist: float = 0.0,
+           dt: float = CONTROL_DT) -> list[tuple[float, ...]]:
+    """Per control step (waist, shoulder, elbow, wrist, fingers) targets: each waypoint reached by
+    a linear ramp over the first half of its time, then held (no jerk to push the base)."""
+    out: list[tuple[float, ...]] = []
+    prev = np.asarray(start, float)
+    for wp in waypoints:
+        goal = np.array([waist, *wp.joints], float)
+        n = max(1, round(wp.seconds / dt))
+        ramp = max(1, n // 2)
+        for k in range(n):
+            q = prev + (goal - prev) * min(1.0, (k + 1) / ramp)
+            out.append((*q, wp.fingers))
+        prev = goal
+    return out
+
+
+@dataclass
+class MobileReport:
+    block_class: str = ""
+    transitions: list = field(default_factory=list)   # [(state, recovery)] as the FSM went
+    tag_frames: int = 0
+    block_frames: int = 0
+    pick_at: list | None = None                       # the block's (x, y, z) in the base frame when the arm set out
+    state: str = "NAV_REPOSITORY"                     # the FSM's state when the trial ended
+
+
+class MobileFSMPolicy:
+    camera_every = 1
+
+    def __init__(self, detector, depth: str = "rgbd", arm: str = "closed", depth_model=None, conf: float = 0.5,
+                 config: FSMConfig = FSMConfig(), robot: MobileRobotConfig = ROBOT) -> None:
+        if depth not in DEPTH_MODES or arm not in ARM_MODES:
+            raise ValueError(f"depth {depth!r} / arm {arm!r}: choose {DEPTH_MODES} / {ARM_MODES}")
+        if depth == "mono" and depth_model is None:
+            raise ValueError("depth='mono' needs a depth network (lfd train depth)")
+        self.detector, self.depth_mode, self.arm_mode = detector, depth, arm
+        self.depth_model, self.conf, self.base_cfg, self.robot = depth_model, conf, config, robot
+        self._report = MobileReport()
+
+    # --- the protocol ---------------------------------------------------------------------------
+    def reset(self, obs: dict, task: str) -> None:
+        cls = target_class(task)
+        self.fsm = MobileFSM(cls, replace(self.base_cfg, grasp_depth=grasp_depth(cls, self.robot)))
+        cam = obs[S.CAMERA][CAMERA]
+        self.K, self.base_from_camera = np.asarray(cam["K"], float), np.asarray(cam["base_from_camera"], float)
+        self.up = self.base_from_camera[2, :3].copy()
+        q = np.asarray(obs[S.AGENT_POS], float)
+        self.hold = (*q[:4], 0.0)                      # arm targets held while the base drives
+        self.plan: list[tuple[float, ...]] = []
+        self._arm_running = False
+        self._last_box = None
+        self._report = MobileReport(block_class=cls)
+
+    def act(self, obs: dict) -> np.ndarray | None:
+        if self.plan:
+            self.hold = self.plan.pop(0)
+            return self._action(self.hold)
+        p = self._percept(obs)
+        cmd = self.fsm.step(p, CONTROL_DT)
+        self._report.transitions = [(s.name, r.value) for s, r in self.fsm.transitions]
+        if self.fsm.state is State.DONE:
+            return None
+        if cmd.arm is not None:
+            self.plan = self._arm_plan(cmd.arm, obs)
+            self._arm_running = True
+            self.hold = self.plan.pop(0)
+            return self._action(self.hold)
+        return self._action(self.hold, cmd)
+
+    def report(self) -> MobileReport:
+        if hasattr(self, "fsm"):
+            self._report.state = self.fsm.state.name
+        return self._report
+
+    def marks(self) -> list:
+        return []
+
+    # --- percepts -------------------------------------------------------------------------------
+    def _percept(self, obs: dict) -> Percept:
+        from lfd.policies.mobile_percepts import tags_seen, wall_ahead
+
+        rgb = obs[S.PIXELS][CAMERA]
+        depth = self._depth(obs)
+        arm_done, self._arm_running = self._arm_running, False
+        state = self.fsm.state
+        tags = tags_seen(rgb, self.K, self.up) if state in (State.NAV_REPOSITORY, State.NAV_DEPOSITION) else {}
+        blocks = self._blocks(rgb, depth) if state is State.NAV_BLOCK else ()
+        self._report.tag_frames += bool(tags)
+        self._report.block_frames += any(b.cls == self.fsm.block_class for b in blocks)
+        return Percept(tags=tags, blocks=blocks, wall_ahead=wall_ahead(depth, self.K, self.up),
+                       image_width=rgb.shape[1], arm_done=arm_done)
+
+    def _depth(self, obs: dict) -> np.ndarray:
+        if self.depth_mode == "rgbd":
+            return obs[S.DEPTH][CAMERA]
+        return self.depth_model.predict(obs[S.PIXELS][CAMERA])
+
+    def _blocks(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[BlockSeen, ...]:
+        from lfd.policies.mobile_percepts import block_depth
+
+        boxes, scores, classes = self.detector.predict([np.ascontiguousarray(rgb[..., ::-1])], conf=self.conf)[0]
+        seen = []
+        for box, score, c in zip(boxes, scores, classes):
+            cls = self.detector.names[int(c)]
+            seen.append(BlockSeen(cls, float(box[0] + box[2]) / 2, block_depth(depth, tuple(box)), float(score)))
+            if cls == self.fsm.block_class and score >= max((b.score for b in seen if b.cls == cls), default=0):
+                self._last_box = (tuple(float(v) for v in box), seen[-1].depth)
+        return tuple(seen)
+
+    # --- the arm --------------------------------------------------------------------------------
+    def _block_in_base(self) -> np.ndarray | None:
+        """The requested block's centre in the base frame from its last box and depth (closed loop)."""
+        if self._last_box is None or self._last_box[1] is None:
+            return None
+        (x0, y0, x1, y1), z = self._last_box
+        u, v = (x0 + x1) / 2, (y0 + y1) / 2
+        ray = np.array([(u - self.K[0, 2]) / self.K[0, 0], (v - self.K[1, 2]) / self.K[1, 1], 1.0])
+        near = self.base_from_camera @ np.r_[ray * z, 1.0]
+        fwd = self.base_from_camera[:3, :3] @ np.array([0.0, 0.0, 1.0])
+        fwd[2] = 0.0
+        centre = near[:3] + BLOCK_HALF_DEPTH[self.fsm.block_class] * fwd / np.linalg.norm(fwd)
+        return centre
+
+    def _arm_plan(self, which: str, obs: dict) -> list[tuple[float, ...]]:
+        cls = self.fsm.block_class
+        height = BLOCK_HEIGHT[cls]
+        start = self.hold[:4]
+        if which == "place":
+            return expand(place_sequence(PLACE_REACH, height, self.robot), start)
+        reach, waist = GRASP_REACH, 0.0
+        at = self._block_in_base() if self.arm_mode == "closed" else None
+        if at is not None:
+            dx, dy = at[0] - self.robot.arm_mount[0], at[1] - self.robot.arm_mount[1]
+            reach, waist = float(np.clip(math.hypot(dx, dy), 0.14, 0.26)), float(math.atan2(dy, dx))
+        self._report.pick_at = None if at is None else [round(float(v), 4) for v in at]
+        try:
+            seq = pick_sequence(reach, height, self.robot)
+        except ValueError:
+            seq = pick_sequence(GRASP_REACH, height, self.robot)
+        plan = expand(seq[:-1], start, waist)
+        return plan + expand(seq[-1:], plan[-1][:4], 0.0)      # back to the carry pose, the waist straight
+
+    def _action(self, arm: tuple[float, ...], cmd: Command | None = None) -> np.ndarray:
+        wl, wr = (0.0, 0.0) if cmd is None else wheel_speeds(cmd.v, cmd.omega, self.robot)
+        return np.array([*arm[:5], wl, wr], float)
+
+
+@register_policy("mobile_fsm", ("mobile",), "seed 002's controller: tags + blocks5 detector + depth -> the five-state "
+                 "machine -> wheels and the pick/place arm; --detector DIR, --depth rgbd|mono, --arm open|closed")
+def _make(env_info: S.EnvInfo, opts: PolicyOptions) -> MobileFSMPolicy:
+    from lfd.models.detector.backends import load_detector
+
+    det = load_detector(Path(opts.need("detector", "--detector", "the blocks5 detector of the arena "
+                                       "(`lfd train detector --config train/detector_arena.yaml`)")))
+    depth_model = None
+    if opts.depth == "mono":
+        from lfd.models.depth import load_depth_model
+
+        depth_model = load_depth_model(opts.need("depth_model", "--depth-model", "--depth mono reads a depth network "
+                                                 "(`lfd train depth`)"))
+    return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm, depth_model=depth_model)
+
+
+__all__ = ["CARRY", "MobileFSMPolicy", "expand", "grasp_depth", "target_class", "wheel_speeds"]

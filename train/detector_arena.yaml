@@ -6,7 +6,9 @@
 #   lfd train detector --config train/detector_arena.yaml --out outputs/mobile/detector
 #   lfd eval detector --model outputs/mobile/detector --data outputs/mobile/views/data.yaml --out eval/results/detector_arena
 # View seeds 50000+ are apart from every trial's seed (the trials' testbeds are never trained on).
-# Budget: 20 CPU-minutes (one thread) or 45 wall-clock minutes, whichever ends first.
+# Budget: 35 CPU-minutes (two threads) or 25 wall-clock minutes, whichever ends first.  At 20
+# CPU-minutes (one thread, 16 epochs) the test views gave mAP50 0.68 and recall 0.61 at conf 0.5,
+# red cubes and spheres missed most: too few for the controller to keep its block in sight.
 data: outputs/mobile/views/data.yaml
 backend: tiny
 model: tiny-s
@@ -15,8 +17,8 @@ rect: true                 # the views are square: a 416 x 416 input
 epochs: 40
 batch: 8
 lr: 0.002
-cpu_budget_min: 20
-time_budget_min: 45
+cpu_budget_min: 35
+time_budget_min: 25
 conf_threshold: 0.5
-threads: 1
+threads: 2
 seed: 0

@@ -5,6 +5,7 @@ deposition zone's tag and put it down; the seed's five-state controller (`mobile
     lfd eval mobile --depth rgbd --trials 50 --seed 3000 --detector outputs/mobile/detector
     lfd eval mobile --depth mono --depth-model outputs/mobile/depth --trials 50 --seed 3000
     lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
+    lfd eval mobile --block red_cube --trials 50 --seed 3000                           # the seed's red cube
 
 Trial i resets the testbed with seed S + i: the repository's block classes and places, the
 requested class (one of those there), the robot's start.  As in the seed's simulations one block
@@ -21,6 +22,7 @@ import argparse
 from pathlib import Path
 
 from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, check_writable, integer, out_dir, out_stem
+from lfd.sim.objects import BLOCKS5
 
 DEFAULT_DETECTOR = Path("outputs/mobile/detector")
 
@@ -35,6 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about a CPU-minute a trial; split by --seed"), default=3,
                    help="seeded trials (default 3)")
     p.add_argument("--seed", type=SEED, default=0, help="trial i uses seed + i (default 0)")
+    p.add_argument("--block", choices=BLOCKS5, default=None,
+                   help="the class to fetch (the repository then holds one; default: drawn per trial from those there)")
     p.add_argument("--blocks", type=integer(1, 6, "the repository holds 1-6"), default=1,
                    help="blocks in the repository (default 1, as in the seed's simulations)")
     p.add_argument("--detector", type=Path, default=DEFAULT_DETECTOR,
@@ -63,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or Path(f"eval/results/mobile_{args.depth}")
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
     opts = PolicyOptions(detector=args.detector, depth=args.depth, depth_model=args.depth_model, arm=args.arm)
-    env_kwargs = {"n_blocks": args.blocks, **({} if args.max_steps is None else {"max_episode_steps": args.max_steps})}
+    env_kwargs = {"n_blocks": args.blocks, "block": args.block, **({} if args.max_steps is None else {"max_episode_steps": args.max_steps})}
     episodes = [Episode(args.seed + i) for i in range(args.trials)]
     trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
                                  rerun_dir=args.rerun_dir, progress=not args.no_progress)

@@ -3,7 +3,7 @@ of the requested class from the material repository into the deposition zone.
 
     import lfd.envs
     env = lfd.envs.make("mobile", n_blocks=3)
-    obs, info = env.reset(seed=0)
+    obs, info = env.reset(seed=0)            # options={"start": (x, y, yaw)}: the robot there (tests)
     env.unwrapped.task_description          # "move the red cube from the material repository to ..."
     obs, reward, terminated, truncated, info = env.step(np.zeros(7))
 
@@ -16,6 +16,9 @@ minimum range HEAD_MIN_RANGE), `agent_pos` (8,): the 4 arm joints,
 checkerboard calibration of the camera (lfd.sim.calibration's procedure) and `base_from_camera`
 from the robot's description (its camera mount).  No pose of the robot in the world: it has no
 localisation (seed 002, section 4.4); `info` carries the truth for scoring only.
+
+The requested class: `block` (the repository then holds one, as in the seed's red-cube runs), or
+drawn by the seed from the classes there.
 
 Success (the seed's): a block of the requested class rests on the floor inside the deposition
 zone and the gripper has let it go.  `terminated` when it does; `truncated` at `max_episode_steps`.
@@ -70,7 +73,8 @@ class MobileEnv(gym.Env):
     task: ClassVar[str] = "mobile"
 
     def __init__(self, *, n_blocks: int = 3, camera_size: int = 416, depth_noise: str | None = "default",
-                 max_episode_steps: int = 1800, camera_every: int = 1, render_mode: str | None = "rgb_array") -> None:
+                 max_episode_steps: int = 1800, camera_every: int = 1, render_mode: str | None = "rgb_array",
+                 block: str | None = None) -> None:
         from lfd.sim.depth_noise import load_depth_noise
         from lfd.sim.mobile_robot import ROBOT
 
@@ -78,7 +82,11 @@ class MobileEnv(gym.Env):
             raise ValueError(f"n_blocks={n_blocks}: the repository holds 1-6 blocks")
         if max_episode_steps < 1 or camera_every < 0:
             raise ValueError(f"max_episode_steps {max_episode_steps} must be >= 1, camera_every {camera_every} >= 0")
-        self.n_blocks, self.size, self.render_mode = int(n_blocks), int(camera_size), render_mode
+        from lfd.sim.objects import BLOCKS5
+
+        if block is not None and block not in BLOCKS5:
+            raise ValueError(f"block {block!r}: choose one of {', '.join(BLOCKS5)}")
+        self.n_blocks, self.size, self.render_mode, self.block = int(n_blocks), int(camera_size), render_mode, block
         self._max_episode_steps, self.camera_every = int(max_episode_steps), int(camera_every)
         self.noise = load_depth_noise(depth_noise)
         if str(depth_noise) == "default":          # the head camera's own minimum range (HEAD_MIN_RANGE)
@@ -113,9 +121,11 @@ class MobileEnv(gym.Env):
 
         super().reset(seed=seed)
         self.scene_seed = int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
-        self._arena = make_arena(self.scene_seed, n_blocks=self.n_blocks, robot=self.robot)
+        start = (options or {}).get("start")
+        self._arena = make_arena(self.scene_seed, n_blocks=self.n_blocks, robot=self.robot, block=self.block,
+                                 start=None if start is None else tuple(float(v) for v in start))
         classes = sorted(set(self._arena.blocks.values()))
-        self.target_class = classes[int(np.random.default_rng([self.scene_seed, 7]).integers(len(classes)))]
+        self.target_class = self.block or classes[int(np.random.default_rng([self.scene_seed, 7]).integers(len(classes)))]
         self._model = self._arena.compile()
         self._data = mujoco.MjData(self._model)
         self._ids()

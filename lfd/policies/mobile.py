@@ -37,7 +37,7 @@ CAMERA = "head"
 CONTROL_DT = 0.1
 DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
-GRASP_REACH = 0.21            # m ahead of the waist axis: the open-loop arm's predetermined pick
+GRASP_REACH = 0.24            # m ahead of the waist axis: the open-loop arm's pick (the block then in full view)
 PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
 # Each class's extent along the approach (the near face to the centre, m) and its height: the
 # blocks of seed 002's Table 4.1 (lfd.sim.objects; a lying cylinder's axis points at the robot).
@@ -97,9 +97,9 @@ class MobileReport:
 
 
 class MobileFSMPolicy:
-    camera_every = 1
+    camera_every = 2          # a frame every other control step: perception at 5 Hz, control at 10 Hz
 
-    def __init__(self, detector, depth: str = "rgbd", arm: str = "closed", depth_model=None, conf: float = 0.5,
+    def __init__(self, detector, depth: str = "rgbd", arm: str = "closed", depth_model=None, conf: float = 0.3,
                  config: FSMConfig = FSMConfig(), robot: MobileRobotConfig = ROBOT) -> None:
         if depth not in DEPTH_MODES or arm not in ARM_MODES:
             raise ValueError(f"depth {depth!r} / arm {arm!r}: choose {DEPTH_MODES} / {ARM_MODES}")
@@ -121,9 +121,17 @@ class MobileFSMPolicy:
         self.plan: list[tuple[float, ...]] = []
         self._arm_running = False
         self._last_box = None
+        self._k, self._seen = 0, None                  # env steps so far; the last frame's percept
         self._report = MobileReport(block_class=cls)
 
     def act(self, obs: dict) -> np.ndarray | None:
+        """The next action; `_k` counts the env's steps, so frames are new when it is a multiple of
+        camera_every (the env renders at reset and after every camera_every-th step)."""
+        action = self._act(obs)
+        self._k += 1
+        return action
+
+    def _act(self, obs: dict) -> np.ndarray | None:
         if self.plan:
             self.hold = self.plan.pop(0)
             return self._action(self.hold)
@@ -149,18 +157,23 @@ class MobileFSMPolicy:
 
     # --- percepts -------------------------------------------------------------------------------
     def _percept(self, obs: dict) -> Percept:
+        """What the frame shows; between frames (camera_every) the last frame's percept again."""
         from lfd.policies.mobile_percepts import tags_seen, wall_ahead
 
-        rgb = obs[S.PIXELS][CAMERA]
-        depth = self._depth(obs)
         arm_done, self._arm_running = self._arm_running, False
         state = self.fsm.state
+        if self._seen is not None and self._k % self.camera_every and self._seen[0] is state:   # no new frame
+            return replace(self._seen[1], arm_done=arm_done)
+        rgb = obs[S.PIXELS][CAMERA]
+        depth = self._depth(obs)
         tags = tags_seen(rgb, self.K, self.up) if state in (State.NAV_REPOSITORY, State.NAV_DEPOSITION) else {}
         blocks = self._blocks(rgb, depth) if state is State.NAV_BLOCK else ()
         self._report.tag_frames += bool(tags)
         self._report.block_frames += any(b.cls == self.fsm.block_class for b in blocks)
-        return Percept(tags=tags, blocks=blocks, wall_ahead=wall_ahead(depth, self.K, self.up),
-                       image_width=rgb.shape[1], arm_done=arm_done)
+        p = Percept(tags=tags, blocks=blocks, wall_ahead=wall_ahead(depth, self.K, self.up),
+                    image_width=rgb.shape[1], arm_done=arm_done)
+        self._seen = (state, p)
+        return p
 
     def _depth(self, obs: dict) -> np.ndarray:
         if self.depth_mode == "rgbd":
@@ -176,22 +189,18 @@ class MobileFSMPolicy:
             cls = self.detector.names[int(c)]
             seen.append(BlockSeen(cls, float(box[0] + box[2]) / 2, block_depth(depth, tuple(box)), float(score)))
             if cls == self.fsm.block_class and score >= max((b.score for b in seen if b.cls == cls), default=0):
-                self._last_box = (tuple(float(v) for v in box), seen[-1].depth)
+                self._last_box = (tuple(float(v) for v in box), depth)
         return tuple(seen)
 
     # --- the arm --------------------------------------------------------------------------------
     def _block_in_base(self) -> np.ndarray | None:
-        """The requested block's centre in the base frame from its last box and depth (closed loop)."""
-        if self._last_box is None or self._last_box[1] is None:
+        """The requested block's centre in the base frame from the depth in its last box (closed loop)."""
+        from lfd.policies.mobile_percepts import block_centre
+
+        if self._last_box is None:
             return None
-        (x0, y0, x1, y1), z = self._last_box
-        u, v = (x0 + x1) / 2, (y0 + y1) / 2
-        ray = np.array([(u - self.K[0, 2]) / self.K[0, 0], (v - self.K[1, 2]) / self.K[1, 1], 1.0])
-        near = self.base_from_camera @ np.r_[ray * z, 1.0]
-        fwd = self.base_from_camera[:3, :3] @ np.array([0.0, 0.0, 1.0])
-        fwd[2] = 0.0
-        centre = near[:3] + BLOCK_HALF_DEPTH[self.fsm.block_class] * fwd / np.linalg.norm(fwd)
-        return centre
+        box, depth = self._last_box
+        return block_centre(depth, box, self.K, self.base_from_camera)
 
     def _arm_plan(self, which: str, obs: dict) -> list[tuple[float, ...]]:
         cls = self.fsm.block_class

@@ -15,6 +15,11 @@ than `wall_stop` ahead -> BACK_OFF for `back_off_s`, then the state again.  A ta
 for under `lost_grace_s` (a frame or few the detector or tag detector missed) keeps the last
 command; the rotation turns towards the side it was last seen on.
 
+Driving at a tag (Figure 4.3(a)) the robot aims at a point out along the tag's normal, half the
+distance left in front of it (at most `approach_lead`), so it arrives facing the tag squarely
+along the strip kept clear of blocks instead of on whatever line it started (the seed's failure
+mode 1); a tag seen without its pose gives the seed's plain bearing.
+
 Eq. 4.1: omega = (213 - centroid_x) / 45 rad/s on 416 px images, clamped to +-0.05 rad/s.  Here
 213, the seed's "midpoint", is the optical centre of the calibrated camera ((416 - 1) / 2 = 207.5
 with pixel centres at integers; 213 would steer every approach 5 px to one side), and the pixel
@@ -25,6 +30,7 @@ detector and depth), never the simulator's truth.  Units: metres, seconds, rad/s
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 
 
@@ -47,6 +53,7 @@ class Recovery(enum.Enum):
 class TagSeen:
     forward: float           # metres ahead of the camera (the seed's d, its x-direction)
     lateral: float           # metres to the right of the optical axis
+    normal: tuple[float, float] | None = None   # the tag's face normal (towards the viewer): (right, forward)
 
 
 @dataclass(frozen=True)
@@ -82,12 +89,13 @@ class FSMConfig:
     grasp_depth: float = 0.32            # block this far ahead of the camera: in the arm's reach
     v_max: float = 0.2
     k_heading: float = 1.2               # rad/s per rad of bearing to a tag
+    approach_lead: float = 0.8           # aim this far out along the tag's normal (half the distance left, at most)
     omega_max: float = 0.5               # driving towards a tag
     block_omega_max: float = 0.05        # eq. 4.1's clamp
     block_centred_px: float = 12.0       # drive forward only once the block is this near the centre (416 px)
     rotate_omega: float = 0.4            # rotate-recovery speed, towards the side the target was last seen
     lost_grace_s: float = 0.5            # a target missing this briefly (detector or tag flicker): the last command goes on
-    grasp_tol: float = 0.01              # the block's depth within this of grasp_depth: pick
+    grasp_tol: float = 0.01              # the block's depth within this of grasp_depth: pick (nearer: back up)
     stop_tol: float = 0.015              # a tag within this of its stop distance: arrived (closer, it leaves the view)
     v_min: float = 0.02                  # the slowest approach (a proportional approach alone never arrives)
     wall_stop: float = 0.25
@@ -170,7 +178,10 @@ class MobileFSM:
             self._set(State.NAV_BLOCK if self.state is State.NAV_REPOSITORY else State.PLACE)
             self._arm_started = False
             return Command()
-        bearing = -tag.lateral / tag.forward               # rad, positive: the tag is to the left
+        lead = 0.0 if tag.normal is None else min(self.cfg.approach_lead, 0.5 * max(0.0, tag.forward - stop))
+        aim_x = tag.lateral + lead * (tag.normal[0] if tag.normal else 0.0)     # a point out along the tag's normal
+        aim_z = tag.forward + lead * (tag.normal[1] if tag.normal else 0.0)
+        bearing = math.atan2(-aim_x, max(aim_z, 1e-3))     # rad, positive: to the left
         omega = max(-self.cfg.omega_max, min(self.cfg.omega_max, self.cfg.k_heading * bearing))
         v = max(self.cfg.v_min, min(self.cfg.v_max, tag.forward - stop)) if abs(bearing) < 0.35 else 0.0
         self._last_forward = tag.forward
@@ -189,12 +200,12 @@ class MobileFSM:
         error_px = ((p.image_width - 1) / 2 - block.centroid_x) * 416 / p.image_width   # eq. 4.1's 213 - centroid_x
         omega = max(-self.cfg.block_omega_max, min(self.cfg.block_omega_max, error_px / 45))
         gap = None if block.depth is None else block.depth - self.cfg.grasp_depth
-        if gap is not None and gap <= self.cfg.grasp_tol and abs(error_px) < self.cfg.block_centred_px:
+        if gap is not None and abs(gap) <= self.cfg.grasp_tol and abs(error_px) < self.cfg.block_centred_px:
             self._set(State.PICK)
             self._arm_started = False
             return self._arm(p)
         centred = abs(error_px) < 3 * self.cfg.block_centred_px
-        v = 0.0 if not centred or gap is None else max(self.cfg.v_min, min(self.cfg.v_max, gap))
+        v = 0.0 if not centred or gap is None else math.copysign(max(self.cfg.v_min, min(self.cfg.v_max, abs(gap))), gap)
         return self._seen(Command(v=v, omega=omega))
 
     def _arm(self, p: Percept) -> Command:

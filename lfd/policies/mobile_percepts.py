@@ -3,7 +3,7 @@ the tags as `TagSeen` (lfd.perception.tags), the distance to the wall straight a
 and a detected block's depth at its box.
 
     from lfd.policies.mobile_percepts import tags_seen, wall_ahead, block_depth
-    tags = tags_seen(rgb, K, up)                         # {id: TagSeen(forward, lateral)}
+    tags = tags_seen(rgb, K, up)                         # {id: TagSeen(forward, lateral, normal)}
     wall = wall_ahead(depth, K, up)                      # metres, None when depth sees nothing there
     d = block_depth(depth, (x0, y0, x1, y1))             # metres to the block's near face
 
@@ -22,11 +22,17 @@ TAG_SIZE = 0.18              # the seed's tags (section 4.4), the black square's
 
 
 def tags_seen(rgb: np.ndarray, K: np.ndarray, up: np.ndarray, tag_size: float = TAG_SIZE) -> dict[int, TagSeen]:
-    """Every tag in view: metres ahead of the camera (the seed's d) and to the right of its axis."""
+    """Every tag in view: metres ahead of the camera (the seed's d) and to the right of its axis,
+    and its face's normal in the level plane (right, forward components)."""
     from lfd.perception.tags import detect_tags
 
-    return {t.id: TagSeen(forward=float(t.camera_from_tag[2, 3]), lateral=float(t.camera_from_tag[0, 3]))
-            for t in detect_tags(rgb, K, tag_size, up=up)}
+    out = {}
+    for t in detect_tags(rgb, K, tag_size, up=up):
+        n = t.camera_from_tag[:3, 2]                      # the tag's z: out of its face, towards the camera
+        level = np.hypot(n[0], n[2])
+        normal = (float(n[0] / level), float(n[2] / level)) if level > 1e-6 else None
+        out[t.id] = TagSeen(forward=float(t.camera_from_tag[2, 3]), lateral=float(t.camera_from_tag[0, 3]), normal=normal)
+    return out
 
 
 def _rays(K: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -65,3 +71,24 @@ def block_depth(depth: np.ndarray, box: tuple[float, float, float, float]) -> fl
     patch = depth[int(max(cy - hh, 0)):int(cy + hh) + 1, int(max(cx - hw, 0)):int(cx + hw) + 1]
     z = patch[patch > 0]
     return float(np.percentile(z, 20)) if z.size >= 3 else None
+
+
+def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: np.ndarray,
+                 base_from_camera: np.ndarray, floor: float = 0.005) -> np.ndarray | None:
+    """A block's centre (x, y on the floor, z its middle; base frame, m) from the depth inside its
+    box: the valid pixels back-projected, those above the floor kept; the camera (13 cm up) sees a
+    block's near face and its top, whose extents along the heading bracket the centre (the 5th and
+    95th percentiles, robust to stray pixels); the middle across it; z half its top.  None when
+    fewer than 10 pixels see it."""
+    h, w = depth.shape
+    x0, y0, x1, y1 = (int(np.clip(v, 0, lim)) for v, lim in zip(box, (w - 1, h - 1, w - 1, h - 1)))
+    v, u = np.mgrid[y0:y1 + 1, x0:x1 + 1]
+    z = depth[y0:y1 + 1, x0:x1 + 1].ravel()
+    ok = z > 0
+    pts = _rays(K, u.ravel()[ok].astype(float), v.ravel()[ok].astype(float)) * z[ok, None]
+    pts = pts @ base_from_camera[:3, :3].T + base_from_camera[:3, 3]
+    pts = pts[pts[:, 2] > floor]
+    if len(pts) < 10:
+        return None
+    lo, hi = np.percentile(pts[:, 0], [5, 95])
+    return np.array([(lo + hi) / 2, float(np.median(pts[:, 1])), float(np.percentile(pts[:, 2], 95)) / 2])

@@ -120,13 +120,14 @@ def _zone_xml(z: Zone, rgba: str) -> str:
             f'0.0005" rgba="{rgba}" contype="0" conaffinity="0"/>')
 
 
-CLEAR_HALF = 0.2                  # the strip the robot drives along to the repository's tag: its half width
+CLEAR_HALF = 0.23                 # the strip the robot drives along to the repository's tag: its half width
 
 
-def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tuple[float, float]) -> list:
+def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tuple[float, float],
+                  first: str | None = None) -> list:
     """n (class, x, y, yaw) in the zone, 12 cm apart, outside the strip in front of the tag the robot
-    drives along (|y - keep_clear_y| > CLEAR_HALF: the base is 31 cm wide), at least 0.2 m from the
-    wall.  Cubes and spheres lie at any yaw; a cylinder (a 10 cm bar) points across the strip
+    drives along (|y - keep_clear_y| > CLEAR_HALF: the base is 31 cm wide, a bar pokes 5 cm), at least 0.2 m from the
+    wall; the first of class `first` when given.  Cubes and spheres lie at any yaw; a cylinder (a 10 cm bar) points across the strip
     within +-15 deg, as bars are stocked on a rack, because the 4-DoF arm has no wrist roll and
     its 7 cm gripper closes only across a bar that points at it."""
     placed: list = []
@@ -139,6 +140,7 @@ def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tupl
             continue
         if all(math.hypot(x - p[1], y - p[2]) > 0.12 for p in placed):
             cls = BLOCKS5[int(rng.integers(len(BLOCKS5)))]
+            cls = first if first is not None and not placed else cls      # the same draws either way
             yaw = float(rng.uniform(-math.pi, math.pi))
             if cls.endswith("cylinder"):
                 yaw = math.pi / 2 + math.radians(15) * yaw / math.pi     # the same draw, squeezed to +-15 deg
@@ -168,15 +170,18 @@ HEADER = """<mujoco model="lfd_mobile">
 
 
 def make_arena(seed: int, n_blocks: int = 3, robot: MobileRobotConfig = ROBOT, timestep: float = 0.002,
-               start: tuple[float, float, float] | None = None) -> Arena:
+               start: tuple[float, float, float] | None = None, block: str | None = None) -> Arena:
     """The testbed for seed `seed`: block classes and places in the repository, the robot's start
-    (anywhere in the middle 2 x 1.6 m, any heading) unless `start` (x, y, yaw) is given."""
+    (anywhere in the middle 2 x 1.6 m, any heading) unless `start` (x, y, yaw) is given; `block`: a
+    class the repository must hold (its first block)."""
     rng = np.random.default_rng(seed)
     hx, hy = HALF
     zones = testbed_zones()
     tags = (_wall_tag(0, REPOSITORY, hx, zones[REPOSITORY].centre[1]),
             _wall_tag(1, DEPOSITION, -hx, zones[DEPOSITION].centre[1]))
-    blocks = _place_blocks(rng, zones[REPOSITORY], n_blocks, (hx, zones[REPOSITORY].centre[1]))
+    if block is not None and block not in BLOCKS5:
+        raise ValueError(f"block {block!r}: choose one of {', '.join(BLOCKS5)}")
+    blocks = _place_blocks(rng, zones[REPOSITORY], n_blocks, (hx, zones[REPOSITORY].centre[1]), block)
     if start is None:
         start = (float(rng.uniform(-1.0, 1.0)), float(rng.uniform(-0.8, 0.8)), float(rng.uniform(-math.pi, math.pi)))
     bodies = {f"block_{k}": cls for k, (cls, *_rest) in enumerate(blocks)}

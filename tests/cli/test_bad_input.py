@@ -55,6 +55,11 @@ CASES = [
     (["perceive", "--demo", "{tmp}", "--out", "{tmp}/t.json", "--config", "{deep}"], 2, "nested too deeply"),
     (["perceive", "--demo", "{tmp}", "--out", "/sys/t.json"], 2, "cannot write in /sys"),   # before any work
     # dataset
+    (["eval", "mobile", "--depth", "lidar"], 2, "invalid choice"),
+    (["eval", "mobile", "--block", "blue_cube"], 2, "invalid choice"),
+    (["eval", "mobile", "--trials", "0"], 2, "--trials"),
+    (["eval", "mobile", "--detector", "{tmp}/none"], 2, "not a detector folder"),
+    (["eval", "mobile", "--depth", "mono", "--detector", DET], 2, "--depth mono needs --depth-model"),
     (["eval", "sort", "--scene", "messy"], 2, "invalid choice"),
     (["eval", "sort", "--method", "random"], 2, "invalid choice"),
     (["eval", "sort", "--by", "weight"], 2, "invalid choice"),

@@ -85,7 +85,8 @@ def test_a_lost_block_rotates_and_eq_4_1_turns_to_it():
 def test_a_centred_block_in_reach_is_picked_then_carried_to_the_deposition_zone():
     fsm = _at(State.NAV_BLOCK)
     assert fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, 0.9),)), DT).v > 0
-    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, 0.3),)), DT)
+    assert fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, fsm.cfg.grasp_depth - 0.05),)), DT).v < 0   # too near
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 210, fsm.cfg.grasp_depth),)), DT)
     assert fsm.state is State.PICK and cmd.arm == "pick" and cmd.v == 0
     assert fsm.step(Percept(arm_done=False), DT).arm is None and fsm.state is State.PICK
     fsm.step(Percept(arm_done=True), DT)

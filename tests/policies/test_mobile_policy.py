@@ -1,0 +1,65 @@
+"""The mobile controller's glue: the task's class, wheel speeds, arm ramps, and where depth puts a block."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lfd.policies.mobile import expand, target_class, wheel_speeds
+from lfd.policies.mobile_arm import Waypoint
+from lfd.sim.mobile_robot import ROBOT
+
+
+def test_the_class_comes_from_the_task_text():
+    assert target_class("move the red cube from the material repository to the deposition zone") == "red_cube"
+    assert target_class("Move the GREEN CYLINDER over there") == "green_cylinder"
+    with pytest.raises(ValueError, match="names 0 of the block classes"):
+        target_class("move the blue cube")
+
+
+def test_wheel_speeds_of_a_differential_drive():
+    left, right = wheel_speeds(0.2, 0.0)
+    assert left == right == pytest.approx(0.2 / ROBOT.wheel_radius)
+    left, right = wheel_speeds(0.0, 1.0)
+    assert right == -left == pytest.approx(ROBOT.track / 2 / ROBOT.wheel_radius)
+
+
+def test_arm_targets_ramp_to_each_waypoint_then_hold():
+    plan = expand([Waypoint((0.1, 0.2, 0.3), 0.035, 1.0), Waypoint((0.5, 0.2, 0.3), 0.0, 0.4)], (0.0, 0.0, 0.0, 0.0))
+    assert len(plan) == 14 and plan[0][1] == pytest.approx(0.02) and plan[4][1:4] == pytest.approx((0.1, 0.2, 0.3))
+    assert plan[9] == pytest.approx((0.0, 0.1, 0.2, 0.3, 0.035))       # held to the end of its second
+    assert plan[-1] == pytest.approx((0.0, 0.5, 0.2, 0.3, 0.0))
+
+
+@pytest.mark.parametrize("block, ahead", [("red_cube", 0.33), ("red_sphere", 0.36), ("green_cylinder", 0.40)])
+def test_depth_puts_a_block_where_it_is(block, ahead):
+    """The head camera's depth frame (sensor noise on) of a block straight ahead: its centre in the
+    base frame from `block_centre` within 2 cm of the truth (a bar pointing at the robot comes out
+    ~1.5 cm short: its far end is seen only on top; the fingers close anywhere along it)."""
+    import lfd.envs
+    from lfd.envs import spec as S
+    from lfd.policies.mobile_percepts import block_centre
+    from lfd.sim.arena_views import _boxes
+
+    env = lfd.envs.make("mobile", n_blocks=1, block=block)
+    try:
+        obs, info = env.reset(seed=5)
+        xyz = np.array(info["blocks"]["block_0"]["xyz"])
+        yaw = 0.0                                  # facing +x; a bar from the strip, along its axis
+        if block.endswith("cylinder"):
+            yaw = -math.pi / 2 if xyz[1] < 1.15 else math.pi / 2
+        xyz[2] = 0.0
+        start = (xyz[0] - ahead * math.cos(yaw), xyz[1] - ahead * math.sin(yaw), yaw)
+        obs, info = env.reset(seed=5, options={"start": start})
+        u = env.unwrapped
+        (_, box), = _boxes(u._model, u._arena.blocks, u._renderer.segmentation(u._data), 12)
+        cam = obs[S.CAMERA]["head"]
+        got = block_centre(obs[S.DEPTH]["head"], box, cam["K"], cam["base_from_camera"])
+        x, y, yaw_true = info["robot_xy_yaw"]
+        b = np.array(info["blocks"]["block_0"]["xyz"]) - (x, y, 0.0)
+        truth = (b[0] * math.cos(yaw_true) + b[1] * math.sin(yaw_true), -b[0] * math.sin(yaw_true) + b[1] * math.cos(yaw_true))
+        assert got is not None and np.hypot(got[0] - truth[0], got[1] - truth[1]) < 0.02, (got, truth)
+    finally:
+        env.close()

@@ -2,7 +2,9 @@
 # over the run, 200 warm-up steps) instead of held at 3e-4: that recipe's loss flattened at ~0.09
 # from step ~4500 at the constant rate.  The optimizer is ACT's preset spelled out (AdamW, weight
 # decay 1e-4, gradients clipped at 10), because lerobot takes a scheduler only with
-# use_policy_training_preset false.
+# use_policy_training_preset false.  Measured (eval/README.md, "Learned policies"): loss 0.050
+# (the constant rate: 0.09) but 12/20 on the dev seeds 200-219 (the constant rate: 13/20): the
+# better fit does not pour better, so policy_pour_state_act.yaml stays the headline.
 #   lfd train policy --dataset outputs/rollouts/pour_clock --config train/policy_pour_state_act_cosine.yaml --out outputs/train/pour_state_act_cosine
 type: act
 steps: 6000

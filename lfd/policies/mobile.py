@@ -200,7 +200,7 @@ class MobileFSMPolicy:
         if self._last_box is None:
             return None
         box, depth = self._last_box
-        return block_centre(depth, box, self.K, self.base_from_camera)
+        return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[self.fsm.block_class])
 
     def _arm_plan(self, which: str, obs: dict) -> list[tuple[float, ...]]:
         cls = self.fsm.block_class

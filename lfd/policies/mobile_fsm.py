@@ -7,7 +7,9 @@ states, each with its base or arm controller, and two recoveries.
     cmd.v, cmd.omega, cmd.arm, fsm.state
 
 States: 1 NAV_REPOSITORY (drive at the repository's tag until it is `repository_stop` ahead),
-2 NAV_BLOCK (turn to the requested block by eq. 4.1, drive until it is `grasp_depth` ahead),
+2 NAV_BLOCK (reverse `survey_back_s` out of the repository, whose blocks lie beside the approach,
+so that turning in place sweeps none; turn to the requested block by eq. 4.1, drive until it is
+`grasp_depth` ahead),
 3 PICK (the arm's pick sequence), 4 NAV_DEPOSITION (the deposition tag, to `deposition_stop`),
 5 PLACE (the arm's place sequence), then DONE.  Recoveries (Figure 4.3(d)): the tag or block of
 the state out of sight -> ROTATE in place until it is back; in states 1, 2 and 4 a wall nearer
@@ -15,8 +17,9 @@ than `wall_stop` ahead -> BACK_OFF for `back_off_s`, then the state again.  A ta
 for under `lost_grace_s` (a frame or few the detector or tag detector missed) keeps the last
 command; the rotation turns towards the side it was last seen on.
 
-Driving at a tag (Figure 4.3(a)) the robot aims at a point out along the tag's normal, half the
-distance left in front of it (at most `approach_lead`), so it arrives facing the tag squarely
+Driving at a tag (Figure 4.3(a)) the robot aims at a point out along the tag's normal, 0.8 of the
+distance left in front of it (at most `approach_lead`; at most `aim_off_max` from the tag, which
+stays in view), so it arrives facing the tag squarely
 along the strip kept clear of blocks instead of on whatever line it started (the seed's failure
 mode 1); a tag seen without its pose gives the seed's plain bearing.
 
@@ -89,7 +92,8 @@ class FSMConfig:
     grasp_depth: float = 0.32            # block this far ahead of the camera: in the arm's reach
     v_max: float = 0.2
     k_heading: float = 1.2               # rad/s per rad of bearing to a tag
-    approach_lead: float = 0.8           # aim this far out along the tag's normal (half the distance left, at most)
+    approach_lead: float = 1.0           # aim this far out along the tag's normal (0.8 of the distance left, at most) ...
+    aim_off_max: float = 0.4             # ... but at most this far (rad) from the tag, which stays in the 60 deg view
     omega_max: float = 0.5               # driving towards a tag
     block_omega_max: float = 0.05        # eq. 4.1's clamp
     block_centred_px: float = 12.0       # drive forward only once the block is this near the centre (416 px)
@@ -101,6 +105,7 @@ class FSMConfig:
     wall_stop: float = 0.25
     back_off_s: float = 1.5
     back_off_v: float = -0.1
+    survey_back_s: float = 3.0           # at the repository's tag: reverse this long (0.3 m) before the search
 
 
 class MobileFSM:
@@ -175,13 +180,18 @@ class MobileFSM:
             return self._lost()
         self._set(recovery=Recovery.NONE)
         if tag.forward <= stop + self.cfg.stop_tol:
-            self._set(State.NAV_BLOCK if self.state is State.NAV_REPOSITORY else State.PLACE)
+            if self.state is State.NAV_REPOSITORY:            # back out of the zone before turning to search
+                self._set(State.NAV_BLOCK, Recovery.BACK_OFF)
+                self._back_off_left = self.cfg.survey_back_s
+            else:
+                self._set(State.PLACE)
             self._arm_started = False
             return Command()
-        lead = 0.0 if tag.normal is None else min(self.cfg.approach_lead, 0.5 * max(0.0, tag.forward - stop))
-        aim_x = tag.lateral + lead * (tag.normal[0] if tag.normal else 0.0)     # a point out along the tag's normal
-        aim_z = tag.forward + lead * (tag.normal[1] if tag.normal else 0.0)
-        bearing = math.atan2(-aim_x, max(aim_z, 1e-3))     # rad, positive: to the left
+        bearing = math.atan2(-tag.lateral, tag.forward)    # rad, positive: the tag is to the left
+        if tag.normal is not None:                         # aim out along its normal, the tag kept in view
+            lead = min(self.cfg.approach_lead, 0.8 * max(0.0, tag.forward - stop))
+            aim = math.atan2(-(tag.lateral + lead * tag.normal[0]), max(tag.forward + lead * tag.normal[1], 1e-3))
+            bearing += max(-self.cfg.aim_off_max, min(self.cfg.aim_off_max, aim - bearing))
         omega = max(-self.cfg.omega_max, min(self.cfg.omega_max, self.cfg.k_heading * bearing))
         v = max(self.cfg.v_min, min(self.cfg.v_max, tag.forward - stop)) if abs(bearing) < 0.35 else 0.0
         self._last_forward = tag.forward

@@ -74,12 +74,14 @@ def block_depth(depth: np.ndarray, box: tuple[float, float, float, float]) -> fl
 
 
 def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: np.ndarray,
-                 base_from_camera: np.ndarray, floor: float = 0.005) -> np.ndarray | None:
+                 base_from_camera: np.ndarray, half_depth: float | None = None,
+                 floor: float = 0.005) -> np.ndarray | None:
     """A block's centre (x, y on the floor, z its middle; base frame, m) from the depth inside its
-    box: the valid pixels back-projected, those above the floor kept; the camera (13 cm up) sees a
-    block's near face and its top, whose extents along the heading bracket the centre (the 5th and
-    95th percentiles, robust to stray pixels); the middle across it; z half its top.  None when
-    fewer than 10 pixels see it."""
+    box: the valid pixels back-projected, those above the floor kept.  Along the heading: the near
+    face (the 5th percentile, robust to stray pixels) plus the class's known `half_depth` (the
+    seed's Table 4.1 sizes); without it the middle of the near face and the far end of the top
+    (the 95th percentile), which a sphere's or a bar's far side, seen only from above, pulls short.
+    The middle across it; z half its top.  None when fewer than 10 pixels see it."""
     h, w = depth.shape
     x0, y0, x1, y1 = (int(np.clip(v, 0, lim)) for v, lim in zip(box, (w - 1, h - 1, w - 1, h - 1)))
     v, u = np.mgrid[y0:y1 + 1, x0:x1 + 1]
@@ -91,4 +93,5 @@ def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: n
     if len(pts) < 10:
         return None
     lo, hi = np.percentile(pts[:, 0], [5, 95])
-    return np.array([(lo + hi) / 2, float(np.median(pts[:, 1])), float(np.percentile(pts[:, 2], 95)) / 2])
+    x = (lo + hi) / 2 if half_depth is None else lo + half_depth
+    return np.array([x, float(np.median(pts[:, 1])), float(np.percentile(pts[:, 2], 95)) / 2])

@@ -24,7 +24,9 @@ def test_it_drives_at_the_repository_tag_and_stops_at_0_3_m():
         cmd = fsm.step(Percept(tags={1: TagSeen(2.0, 0.0)}), DT)
     assert cmd.v == 0 and fsm.recovery is Recovery.ROTATE
     assert fsm.step(Percept(tags={0: TagSeen(forward=0.29, lateral=0.0)}), DT).v == 0
-    assert fsm.state is State.NAV_BLOCK
+    assert fsm.state is State.NAV_BLOCK and fsm.recovery is Recovery.BACK_OFF     # out of the zone first
+    backs = [fsm.step(Percept(), DT).v for _ in range(round(fsm.cfg.survey_back_s / DT))]
+    assert all(v < 0 for v in backs[:-1]) and fsm.step(Percept(), DT).omega != 0     # then the search turns
 
 
 def test_a_lost_tag_rotates_until_it_is_back():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lfd.policies.mobile import expand, target_class, wheel_speeds
+from lfd.policies.mobile import BLOCK_HALF_DEPTH, expand, target_class, wheel_speeds
 from lfd.policies.mobile_arm import Waypoint
 from lfd.sim.mobile_robot import ROBOT
 
@@ -36,8 +36,7 @@ def test_arm_targets_ramp_to_each_waypoint_then_hold():
 @pytest.mark.parametrize("block, ahead", [("red_cube", 0.33), ("red_sphere", 0.36), ("green_cylinder", 0.40)])
 def test_depth_puts_a_block_where_it_is(block, ahead):
     """The head camera's depth frame (sensor noise on) of a block straight ahead: its centre in the
-    base frame from `block_centre` within 2 cm of the truth (a bar pointing at the robot comes out
-    ~1.5 cm short: its far end is seen only on top; the fingers close anywhere along it)."""
+    base frame from `block_centre` (the near face and the class's size) within 1 cm of the truth."""
     import lfd.envs
     from lfd.envs import spec as S
     from lfd.policies.mobile_percepts import block_centre
@@ -56,10 +55,10 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
         u = env.unwrapped
         (_, box), = _boxes(u._model, u._arena.blocks, u._renderer.segmentation(u._data), 12)
         cam = obs[S.CAMERA]["head"]
-        got = block_centre(obs[S.DEPTH]["head"], box, cam["K"], cam["base_from_camera"])
+        got = block_centre(obs[S.DEPTH]["head"], box, cam["K"], cam["base_from_camera"], BLOCK_HALF_DEPTH[block])
         x, y, yaw_true = info["robot_xy_yaw"]
         b = np.array(info["blocks"]["block_0"]["xyz"]) - (x, y, 0.0)
         truth = (b[0] * math.cos(yaw_true) + b[1] * math.sin(yaw_true), -b[0] * math.sin(yaw_true) + b[1] * math.cos(yaw_true))
-        assert got is not None and np.hypot(got[0] - truth[0], got[1] - truth[1]) < 0.02, (got, truth)
+        assert got is not None and np.hypot(got[0] - truth[0], got[1] - truth[1]) < 0.01, (got, truth)
     finally:
         env.close()

@@ -6,9 +6,11 @@
 #   lfd train detector --config train/detector_arena.yaml --out outputs/mobile/detector
 #   lfd eval detector --model outputs/mobile/detector --data outputs/mobile/views/data.yaml --out eval/results/detector_arena
 # View seeds 50000+ are apart from every trial's seed (the trials' testbeds are never trained on).
-# Budget: 35 CPU-minutes (two threads) or 25 wall-clock minutes, whichever ends first.  At 20
-# CPU-minutes (one thread, 16 epochs) the test views gave mAP50 0.68 and recall 0.61 at conf 0.5,
-# red cubes and spheres missed most: too few for the controller to keep its block in sight.
+# Budget: 35 CPU-minutes (two threads) or 25 wall-clock minutes, whichever ends first (it ran 22
+# epochs).  Test views (eval/results/detector_arena): mAP50 0.66, recall 0.58 at conf 0.5 (red
+# cubes and far, small blocks missed most); 20 CPU-minutes on one thread gave 0.68 / 0.61, no
+# worse.  The controller reads it at conf 0.3 and only near the repository.  Embedded as
+# lfd/assets/mobile/detector (the default of `lfd eval mobile`).
 data: outputs/mobile/views/data.yaml
 backend: tiny
 model: tiny-s

@@ -2,7 +2,7 @@
 find the repository by its tag, the requested block by the detector, pick it, carry it to the
 deposition zone's tag and put it down; the seed's five-state controller (`mobile_fsm`).
 
-    lfd eval mobile --depth rgbd --trials 50 --seed 3000 --detector outputs/mobile/detector
+    lfd eval mobile --depth rgbd --trials 50 --seed 3000 --workers 2          # the embedded detector
     lfd eval mobile --depth mono --depth-model outputs/mobile/depth --trials 50 --seed 3000
     lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
     lfd eval mobile --block red_cube --trials 50 --seed 3000                           # the seed's red cube
@@ -24,7 +24,6 @@ from pathlib import Path
 from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, check_writable, integer, out_dir, out_stem
 from lfd.sim.objects import BLOCKS5
 
-DEFAULT_DETECTOR = Path("outputs/mobile/detector")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,8 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the class to fetch (the repository then holds one; default: drawn per trial from those there)")
     p.add_argument("--blocks", type=integer(1, 6, "the repository holds 1-6"), default=1,
                    help="blocks in the repository (default 1, as in the seed's simulations)")
-    p.add_argument("--detector", type=Path, default=DEFAULT_DETECTOR,
-                   help=f"`lfd train detector` folder for the arena's blocks (default {DEFAULT_DETECTOR})")
+    p.add_argument("--detector", type=Path, default=None,
+                   help="`lfd train detector` folder for the arena's blocks (default: the embedded one, "
+                        "lfd/assets/mobile/detector, trained by train/detector_arena.yaml)")
     p.add_argument("--depth-model", type=Path, help="--depth mono: a `lfd train depth` folder")
     p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1, help="trials in parallel processes (default 1)")
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None,
@@ -61,6 +61,9 @@ def run(args: argparse.Namespace) -> int:
     from lfd.models.detector.backends import load_detector
     from lfd.policies import PolicyOptions
 
+    from lfd.policies.mobile import EMBEDDED_DETECTOR
+
+    args.detector = args.detector or EMBEDDED_DETECTOR
     load_detector(args.detector)                      # not a detector folder: one line before any trial
     if args.depth == "mono" and args.depth_model is None:
         raise LfdUserError("--depth mono needs --depth-model DIR (train one with `lfd train depth`)")

@@ -21,7 +21,7 @@ The requested class: `block` (the repository then holds one, as in the seed's re
 drawn by the seed from the classes there.
 
 Success (the seed's): a block of the requested class rests on the floor inside the deposition
-zone and the gripper has let it go.  `terminated` when it does; `truncated` at `max_episode_steps`.
+zone (in any pose, RESTING) and the gripper has let it go.  `terminated` when it does; `truncated` at `max_episode_steps`.
 """
 
 from __future__ import annotations
@@ -39,6 +39,10 @@ from lfd.envs import spec as S
 ACTION_NAMES = ("waist", "shoulder", "elbow", "wrist", "fingers", "wheel_left", "wheel_right")
 STATE_NAMES = ("waist", "shoulder", "elbow", "wrist", "finger_left", "finger_right", "wheel_left", "wheel_right")
 CAMERA = "head"
+# A block rests on the floor when its body origin (the bottom of a lying block) is below this: a
+# 10 cm bar held across its diameter swings to hang from the fingers and may be set down on its
+# end (origin 5 cm up); carried, a block is 15 cm or more up.
+RESTING = 0.06
 CONTROL_DT = 0.1                    # s per action; 50 physics steps of 2 ms
 
 
@@ -197,7 +201,7 @@ class MobileEnv(gym.Env):
 
         zone = self._arena.zones[DEPOSITION]
         released = float(self._data.qpos[self._qpos_adr[4]]) > 0.5 * self.robot.finger_open
-        return released and any(b["class"] == self.target_class and zone.contains(b["xyz"][:2]) and b["xyz"][2] < 0.03
+        return released and any(b["class"] == self.target_class and zone.contains(b["xyz"][:2]) and b["xyz"][2] < RESTING
                                 for b in truth["blocks"].values())
 
     def _info(self) -> dict:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfd.envs.mobile import RESTING
 from lfd.eval.runner import TASKS, TaskHooks
 
 NOT_PICKED = {"NAV_REPOSITORY": "navigation: the repository's tag not reached",
@@ -64,7 +65,7 @@ class MobileMeter:
             if state is None:
                 return False, "not picked", m
             return False, "not picked (" + NOT_PICKED.get(state, "depth: the arm closed beside the block") + ")", m
-        what = "still held" if zone.contains(xyz[:2]) or xyz[2] > LIFTED else "dropped"
+        what = "still held" if zone.contains(xyz[:2]) or xyz[2] > RESTING else "dropped"
         return False, what + (" (navigation: the deposition's tag not reached)" if state == "NAV_DEPOSITION" else ""), m
 
 

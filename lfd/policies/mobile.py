@@ -4,7 +4,7 @@ machine (lfd.policies.mobile_fsm), whose base commands become wheel speeds and w
 run the pick and place sequences (lfd.policies.mobile_arm).
 
     from lfd.policies import PolicyOptions, make_policy
-    policy = make_policy("mobile_fsm", env.unwrapped.env_info, PolicyOptions(detector=Path("outputs/mobile/detector")))
+    policy = make_policy("mobile_fsm", env.unwrapped.env_info, PolicyOptions())   # the embedded detector
     policy.reset(obs, env.unwrapped.task_description)      # "move the red cube from ..."
     action = policy.act(obs)                               # (7,): arm targets, fingers, wheel speeds
 
@@ -34,6 +34,7 @@ from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Pe
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
 CAMERA = "head"
+EMBEDDED_DETECTOR = Path(__file__).resolve().parents[1] / "assets" / "mobile" / "detector"   # train/detector_arena.yaml
 CONTROL_DT = 0.1
 DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
@@ -231,8 +232,7 @@ class MobileFSMPolicy:
 def _make(env_info: S.EnvInfo, opts: PolicyOptions) -> MobileFSMPolicy:
     from lfd.models.detector.backends import load_detector
 
-    det = load_detector(Path(opts.need("detector", "--detector", "the blocks5 detector of the arena "
-                                       "(`lfd train detector --config train/detector_arena.yaml`)")))
+    det = load_detector(opts.detector or EMBEDDED_DETECTOR)
     depth_model = None
     if opts.depth == "mono":
         from lfd.models.depth import load_depth_model

@@ -120,6 +120,8 @@ def _zone_xml(z: Zone, rgba: str) -> str:
             f'0.0005" rgba="{rgba}" contype="0" conaffinity="0"/>')
 
 
+AISLE = 0.7                       # the mouth of that strip, this far from the tag's wall: where a robot surveys the
+                                  # repository from (0.3 m from the tag, reversed 0.3 m: lfd.policies.mobile_fsm)
 CLEAR_HALF = 0.23                 # the strip the robot drives along to the repository's tag: its half width
 
 
@@ -127,9 +129,10 @@ def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tupl
                   first: str | None = None) -> list:
     """n (class, x, y, yaw) in the zone, 12 cm apart, outside the strip in front of the tag the robot
     drives along (|y - keep_clear_y| > CLEAR_HALF: the base is 31 cm wide, a bar pokes 5 cm), at least 0.2 m from the
-    wall; the first of class `first` when given.  Cubes and spheres lie at any yaw; a cylinder (a 10 cm bar) points across the strip
-    within +-15 deg, as bars are stocked on a rack, because the 4-DoF arm has no wrist roll and
-    its 7 cm gripper closes only across a bar that points at it."""
+    wall; the first of class `first` when given.  Cubes and spheres lie at any yaw; a cylinder (a
+    10 cm bar) points at the strip's mouth (AISLE) within +-15 deg, as bars are stocked on a rack
+    facing its aisle, because the 4-DoF arm has no wrist roll and its 7 cm gripper closes only
+    across a bar that points at it."""
     placed: list = []
     for _ in range(2000):
         if len(placed) == n:
@@ -142,8 +145,8 @@ def _place_blocks(rng: np.random.Generator, zone: Zone, n: int, keep_clear: tupl
             cls = BLOCKS5[int(rng.integers(len(BLOCKS5)))]
             cls = first if first is not None and not placed else cls      # the same draws either way
             yaw = float(rng.uniform(-math.pi, math.pi))
-            if cls.endswith("cylinder"):
-                yaw = math.pi / 2 + math.radians(15) * yaw / math.pi     # the same draw, squeezed to +-15 deg
+            if cls.endswith("cylinder"):       # the bar points at the aisle's mouth, within +-15 deg (the same draw)
+                yaw = math.atan2(keep_clear[1] - y, keep_clear[0] - AISLE - x) + math.radians(15) * yaw / math.pi
             placed.append((cls, x, y, yaw))
     return placed
 

@@ -46,9 +46,11 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
     try:
         obs, info = env.reset(seed=5)
         xyz = np.array(info["blocks"]["block_0"]["xyz"])
-        yaw = 0.0                                  # facing +x; a bar from the strip, along its axis
+        yaw = 0.0                                  # facing +x; a bar from the aisle's mouth, along it
         if block.endswith("cylinder"):
-            yaw = -math.pi / 2 if xyz[1] < 1.15 else math.pi / 2
+            from lfd.sim.arena import AISLE, HALF
+
+            yaw = math.atan2(xyz[1] - 1.15, xyz[0] - (HALF[0] - AISLE))
         xyz[2] = 0.0
         start = (xyz[0] - ahead * math.cos(yaw), xyz[1] - ahead * math.sin(yaw), yaw)
         obs, info = env.reset(seed=5, options={"start": start})

@@ -1,0 +1,32 @@
+"""One short mobile trial through the runner with the embedded detector: the robot starts 0.8 m from
+the repository's tag facing it, finds and lifts its block, and the same seed gives the same trial."""
+
+from __future__ import annotations
+
+import math
+
+from lfd.eval.runner import TASKS, Episode, run_trial
+
+START = (2.0 - 0.3 - 0.115 - 0.5, 1.15, math.radians(10))     # 0.8 m from the tag, 10 deg off its normal
+
+
+def _trial():
+    import lfd.envs
+    from lfd.policies import PolicyOptions, make_policy
+
+    env = lfd.envs.make("mobile", n_blocks=1, block="red_cube", max_episode_steps=240)
+    try:
+        policy = make_policy("mobile_fsm", env.unwrapped.env_info, PolicyOptions())
+        env.unwrapped.camera_every = policy.camera_every
+        return run_trial(env, policy, "mobile_fsm", Episode(7, (("start", START),)), TASKS.get("mobile"))
+    finally:
+        env.close()
+
+
+def test_a_short_trial_finds_and_lifts_its_block_deterministically():
+    first = _trial()
+    states = [s for s, _ in first.report.transitions]
+    assert first.metrics.lifted and states[:2] == ["NAV_REPOSITORY", "NAV_BLOCK"] and "PICK" in states, first.row()
+    again = _trial()
+    assert (again.steps, again.metrics.final_xy, again.report.transitions) == \
+        (first.steps, first.metrics.final_xy, first.report.transitions)

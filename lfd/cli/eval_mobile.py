@@ -3,7 +3,6 @@ find the repository by its tag, the requested block by the detector, pick it, ca
 deposition zone's tag and put it down; the seed's five-state controller (`mobile_fsm`).
 
     lfd eval mobile --depth rgbd --trials 50 --seed 3000 --workers 2          # the embedded detector
-    lfd eval mobile --depth mono --depth-model outputs/mobile/depth --trials 50 --seed 3000
     lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
     lfd eval mobile --block red_cube --trials 50 --seed 3000                           # the seed's red cube
 
@@ -30,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("mobile", help="vision-only mobile pick and place: tags, detector, depth, five-state machine "
                        "(seed 002)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--depth", choices=("rgbd", "mono"), default="rgbd",
-                   help="depth at the blocks: the RGB-D camera's, or a monocular network's (--depth-model)")
+                   help="depth at the blocks: the RGB-D camera's, or a monocular network's (not built yet)")
     p.add_argument("--arm", choices=("open", "closed"), default="closed",
                    help="open: the seed's predetermined arm poses; closed: aimed at the block's 3D position (default)")
     p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about a CPU-minute a trial; split by --seed"), default=3,
@@ -43,7 +42,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--detector", type=Path, default=None,
                    help="`lfd train detector` folder for the arena's blocks (default: the embedded one, "
                         "lfd/assets/mobile/detector, trained by train/detector_arena.yaml)")
-    p.add_argument("--depth-model", type=Path, help="--depth mono: a `lfd train depth` folder")
     p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1, help="trials in parallel processes (default 1)")
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None,
                    help="control steps (0.1 s) before a trial is cut (env default 1800)")
@@ -65,11 +63,13 @@ def run(args: argparse.Namespace) -> int:
 
     args.detector = args.detector or EMBEDDED_DETECTOR
     load_detector(args.detector)                      # not a detector folder: one line before any trial
-    if args.depth == "mono" and args.depth_model is None:
-        raise LfdUserError("--depth mono needs --depth-model DIR (train one with `lfd train depth`)")
+    if args.depth == "mono":
+        from lfd.policies.mobile import MONO_MISSING
+
+        raise LfdUserError(MONO_MISSING)
     out = args.out or Path(f"eval/results/mobile_{args.depth}")
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
-    opts = PolicyOptions(detector=args.detector, depth=args.depth, depth_model=args.depth_model, arm=args.arm)
+    opts = PolicyOptions(detector=args.detector, depth=args.depth, arm=args.arm)
     env_kwargs = {"n_blocks": args.blocks, "block": args.block, **({} if args.max_steps is None else {"max_episode_steps": args.max_steps})}
     episodes = [Episode(args.seed + i) for i in range(args.trials)]
     trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, workers=args.workers, env_kwargs=env_kwargs,

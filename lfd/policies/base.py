@@ -53,7 +53,6 @@ class PolicyOptions:
     device: str = "cpu"
     hand_yaw: int = 0                   # pour planners: +1 or -1 keeps that hand yaw in every scene; 0: either
     depth: str = "rgbd"                 # mobile: depth at the blocks from the RGB-D camera or "mono" (a network)
-    depth_model: Path | None = None     # mobile, depth "mono": a folder of `lfd train depth`
     arm: str = "closed"                 # mobile: "open" (the seed's fixed arm poses) or "closed" (aimed by depth)
 
     def need(self, field: str, flag: str, why: str):

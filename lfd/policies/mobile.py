@@ -10,8 +10,9 @@ run the pick and place sequences (lfd.policies.mobile_arm).
 
 What it reads: the RGB-D frame, the calibrated K and the camera mount (`camera/head`), the task
 text; never the simulator's state.  Depth at a block comes from the RGB-D camera (`depth="rgbd"`)
-or from a monocular network (`depth="mono"`, `lfd train depth`), the only difference between the
-seed's two simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
+or from a monocular network (`depth="mono"`: a model with `predict(rgb) -> depth`; lfd does not
+train one yet, so the registry refuses "mono"), the only difference between the seed's two
+simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
 with the block at a fixed reach straight ahead; the waist stays at 0); "closed" aims the waist and
 the reach at the block's 3D position back-projected from its depth when the base stops.
 
@@ -28,8 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from lfd.envs import spec as S
+from lfd.errors import LfdUserError
 from lfd.policies.base import PolicyOptions, register_policy
-from lfd.policies.mobile_arm import CARRY, Waypoint, pick_sequence, place_sequence
+from lfd.policies.mobile_arm import Waypoint, pick_sequence, place_sequence
 from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
@@ -38,6 +40,8 @@ EMBEDDED_DETECTOR = Path(__file__).resolve().parents[1] / "assets" / "mobile" / 
 CONTROL_DT = 0.1
 DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
+MONO_MISSING = ("--depth mono: lfd has no monocular depth network yet (`lfd train depth` is not built, issue #20); "
+                "use --depth rgbd")
 GRASP_REACH = 0.24            # m ahead of the waist axis: the open-loop arm's pick (the block then in full view)
 PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
 # Each class's extent along the approach (the near face to the centre, m) and its height: the
@@ -233,13 +237,9 @@ def _make(env_info: S.EnvInfo, opts: PolicyOptions) -> MobileFSMPolicy:
     from lfd.models.detector.backends import load_detector
 
     det = load_detector(opts.detector or EMBEDDED_DETECTOR)
-    depth_model = None
     if opts.depth == "mono":
-        from lfd.models.depth import load_depth_model
-
-        depth_model = load_depth_model(opts.need("depth_model", "--depth-model", "--depth mono reads a depth network "
-                                                 "(`lfd train depth`)"))
-    return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm, depth_model=depth_model)
+        raise LfdUserError(MONO_MISSING)
+    return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm)
 
 
-__all__ = ["CARRY", "MobileFSMPolicy", "expand", "grasp_depth", "target_class", "wheel_speeds"]
+__all__ = ["MobileFSMPolicy", "expand", "grasp_depth", "target_class", "wheel_speeds"]

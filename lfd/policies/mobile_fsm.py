@@ -19,9 +19,9 @@ command; the rotation turns towards the side it was last seen on.
 
 Driving at a tag (Figure 4.3(a)) the robot aims at a point out along the tag's normal, 0.8 of the
 distance left in front of it (at most `approach_lead`; at most `aim_off_max` from the tag, which
-stays in view), so it arrives facing the tag squarely
-along the strip kept clear of blocks instead of on whatever line it started (the seed's failure
-mode 1); a tag seen without its pose gives the seed's plain bearing.
+stays in view), so it arrives facing the tag squarely along the strip kept clear of blocks
+instead of on whatever line it started (the seed's failure mode 1); a tag seen without its pose
+gives the seed's plain bearing.
 
 Eq. 4.1: omega = (213 - centroid_x) / 45 rad/s on 416 px images, clamped to +-0.05 rad/s.  Here
 213, the seed's "midpoint", is the optical centre of the calibrated camera ((416 - 1) / 2 = 207.5

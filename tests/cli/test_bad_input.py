@@ -59,7 +59,7 @@ CASES = [
     (["eval", "mobile", "--block", "blue_cube"], 2, "invalid choice"),
     (["eval", "mobile", "--trials", "0"], 2, "--trials"),
     (["eval", "mobile", "--detector", "{tmp}/none"], 2, "not a detector folder"),
-    (["eval", "mobile", "--depth", "mono", "--detector", DET], 2, "--depth mono needs --depth-model"),
+    (["eval", "mobile", "--depth", "mono", "--detector", DET], 2, "no monocular depth network yet"),
     (["eval", "sort", "--scene", "messy"], 2, "invalid choice"),
     (["eval", "sort", "--method", "random"], 2, "invalid choice"),
     (["eval", "sort", "--by", "weight"], 2, "invalid choice"),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from lfd.policies.mobile_fsm import BlockSeen, Command, MobileFSM, Percept, Recovery, State, TagSeen
@@ -27,6 +29,16 @@ def test_it_drives_at_the_repository_tag_and_stops_at_0_3_m():
     assert fsm.state is State.NAV_BLOCK and fsm.recovery is Recovery.BACK_OFF     # out of the zone first
     backs = [fsm.step(Percept(), DT).v for _ in range(round(fsm.cfg.survey_back_s / DT))]
     assert all(v < 0 for v in backs[:-1]) and fsm.step(Percept(), DT).omega != 0     # then the search turns
+
+
+def test_a_tag_seen_off_its_normal_is_approached_along_the_normal():
+    """The tag straight ahead 2 m away, its face turned 40 deg to the robot's left: the robot
+    steers left of it (towards the normal's line), never more than aim_off_max off the tag."""
+    fsm = MobileFSM("red_cube")
+    n = (-math.sin(math.radians(40)), -math.cos(math.radians(40)))         # towards the viewer, tilted left
+    turned = fsm.step(Percept(tags={0: TagSeen(2.0, 0.0, normal=n)}), DT)
+    plain = MobileFSM("red_cube").step(Percept(tags={0: TagSeen(2.0, 0.0)}), DT)
+    assert plain.omega == 0 and 0 < turned.omega <= fsm.cfg.k_heading * fsm.cfg.aim_off_max + 1e-9
 
 
 def test_a_lost_tag_rotates_until_it_is_back():

@@ -40,6 +40,7 @@ class MobileMeter:
         self.target = info["target_class"]
         self.names = [n for n, b in info["blocks"].items() if b["class"] == self.target]
         self.lifted, self.path, self.last = False, 0.0, np.array(info["robot_xy_yaw"][:2])
+        self.trace: list[list[float]] = []
 
     def step(self, info: dict, obs: dict) -> None:
         self.lifted |= any(info["blocks"][n]["xyz"][2] > LIFTED for n in self.names)
@@ -48,7 +49,9 @@ class MobileMeter:
         self.last = xy
 
     def log(self, info: dict) -> tuple[dict, dict]:
-        return {"path_m": self.path}, {"blocks": np.array([info["blocks"][n]["xyz"] for n in self.names])}
+        self.trace.append([*self.last, 0.0])
+        return {"path_m": self.path}, {"blocks": np.array([info["blocks"][n]["xyz"] for n in self.names]),
+                                       "base_path": np.array(self.trace)}     # the base's path so far, a top view
 
     def finish(self, info: dict, report) -> tuple[bool, str, MobileMetrics]:
         from lfd.sim.arena import DEPOSITION, testbed_zones

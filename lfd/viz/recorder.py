@@ -39,11 +39,15 @@ class TrialRecorder:
         self.rec.save(str(self._tmp))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._tcp: list[np.ndarray] = []
+        self._moving: set[str] = set()       # cameras without a world pose, logged every step
 
     def cameras(self, obs: dict) -> None:
         rr, rec = self.rr, self.rec
         for name, rgb in obs[S.PIXELS].items():
             cal, base = obs[S.CAMERA][name], f"world/cameras/{name}"
+            if "world_from_camera" not in cal:        # a camera on a moving base (no localisation): its frames per step
+                self._moving.add(name)
+                continue
             T = cal["world_from_camera"]
             rec.log(base, rr.Transform3D(translation=T[:3, 3], mat3x3=T[:3, :3]), static=True)
             rec.log(f"{base}/image", rr.Pinhole(image_from_camera=cal["K"], width=rgb.shape[1], height=rgb.shape[0],
@@ -81,12 +85,16 @@ class TrialRecorder:
         rec.set_time("step", sequence=int(k))
         for j, v in enumerate(obs[S.AGENT_POS][:S.ARM_JOINTS]):
             rec.log(f"joints/q{j + 1}", rr.Scalars(float(v)))
-        tcp = obs[S.EE_POSE][:3, 3]
-        self._tcp.append(tcp.copy())
-        rec.log("world/robot/tcp", rr.Points3D([tcp], radii=0.006))
-        rec.log("world/robot/tcp_path", rr.LineStrips3D([np.array(self._tcp)]))
+        if S.EE_POSE in obs:
+            tcp = obs[S.EE_POSE][:3, 3]
+            self._tcp.append(tcp.copy())
+            rec.log("world/robot/tcp", rr.Points3D([tcp], radii=0.006))
+            rec.log("world/robot/tcp_path", rr.LineStrips3D([np.array(self._tcp)]))
+        for name in self._moving:                 # JPEG only: a depth image a step would be ~0.7 MB each
+            rec.log(f"cameras/{name}/rgb", rr.Image(obs[S.PIXELS][name]).compress(jpeg_quality=75))
         for name, xyz in points.items():
-            rec.log(f"world/truth/{name}", rr.Points3D([xyz], radii=0.01, colors=[(240, 160, 30)]))
+            rec.log(f"world/truth/{name}", rr.Points3D(np.asarray(xyz, float).reshape(-1, 3), radii=0.01,
+                                                       colors=[(240, 160, 30)]))
         for name, v in scalars.items():
             rec.log(name, rr.Scalars(float(v)))
         if phase:

@@ -10,7 +10,7 @@ from lfd.eval.runner import TASKS, Episode, run_trial
 START = (2.0 - 0.3 - 0.115 - 0.5, 1.15, math.radians(10))     # 0.8 m from the tag, 10 deg off its normal
 
 
-def _trial():
+def _trial(rrd=None):
     import lfd.envs
     from lfd.policies import PolicyOptions, make_policy
 
@@ -18,13 +18,14 @@ def _trial():
     try:
         policy = make_policy("mobile_fsm", env.unwrapped.env_info, PolicyOptions())
         env.unwrapped.camera_every = policy.camera_every
-        return run_trial(env, policy, "mobile_fsm", Episode(7, (("start", START),)), TASKS.get("mobile"))
+        return run_trial(env, policy, "mobile_fsm", Episode(7, (("start", START),)), TASKS.get("mobile"), rrd)
     finally:
         env.close()
 
 
-def test_a_short_trial_finds_and_lifts_its_block_deterministically():
-    first = _trial()
+def test_a_short_trial_finds_and_lifts_its_block_deterministically(tmp_path):
+    first = _trial(tmp_path / "trial.rrd")            # the head camera has no world pose: logged per step
+    assert (tmp_path / "trial.rrd").stat().st_size > 100_000
     states = [s for s, _ in first.report.transitions]
     assert first.metrics.lifted and states[:2] == ["NAV_REPOSITORY", "NAV_BLOCK"] and "PICK" in states, first.row()
     again = _trial()

@@ -16,6 +16,7 @@ from lfd.policies import PolicyOptions, make_policy, policies_for
 from tests.conftest import venv_tool
 
 PAIRS = [(task, policy) for task in TASKS.names() for policy in policies_for(task)]
+MOBILE_STEPS = 40          # the mobile trial: looking for the repository's tag
 LEROBOT_STEPS = 6          # an untrained checkpoint acts for this many steps
 POUR_STEPS = 120           # the contract's pour trials are cut here (4 s: planned, grasped; the full pour is
                            # test_replay_pours_the_demo_...)
@@ -30,6 +31,8 @@ def test_every_task_has_policies_and_an_env():
 
 
 def _setup(task, policy, pour_dataset, act_checkpoints):
+    if task == "mobile":                           # its own short trial: tests/eval/test_mobile.py
+        return PolicyOptions(), {"n_blocks": 1, "max_episode_steps": MOBILE_STEPS}
     opts = PolicyOptions(datasets=(pour_dataset,), checkpoint=act_checkpoints[task])
     kwargs = {"width": 320, "height": 240, "max_episode_steps": POUR_STEPS} if task == "pour" else {"target": "pen"}
     if policy == "lerobot":

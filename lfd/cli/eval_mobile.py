@@ -12,7 +12,7 @@ stands in the repository (`--blocks` for more).  A trial succeeds when a block o
 class rests inside the deposition zone and the gripper has let it go; a failure gives what
 happened (not picked, dropped, still held) and the seed's mode (navigation, detection, depth).
 Writes OUT.md and OUT.json (default eval/results/mobile_<depth>).  Develop on seeds below 1000;
-report on a fresh range you did not tune on.  About a CPU-minute a trial here.
+report on a fresh range you did not tune on.  About 35 CPU-s a trial here (2-core CPU).
 """
 
 from __future__ import annotations
@@ -24,7 +24,6 @@ from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, check_writable, integer,
 from lfd.sim.objects import BLOCKS5
 
 
-
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("mobile", help="vision-only mobile pick and place: tags, detector, depth, five-state machine "
                        "(seed 002)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -32,7 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="depth at the blocks: the RGB-D camera's, or a monocular network's (not built yet)")
     p.add_argument("--arm", choices=("open", "closed"), default="closed",
                    help="open: the seed's predetermined arm poses; closed: aimed at the block's 3D position (default)")
-    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about a CPU-minute a trial; split by --seed"), default=3,
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about 35 CPU-s a trial; split by --seed"), default=3,
                    help="seeded trials (default 3)")
     p.add_argument("--seed", type=SEED, default=0, help="trial i uses seed + i (default 0)")
     p.add_argument("--block", choices=BLOCKS5, default=None,
@@ -58,19 +57,18 @@ def run(args: argparse.Namespace) -> int:
     from lfd.eval.runner import Episode, run_trials_parallel
     from lfd.models.detector.backends import load_detector
     from lfd.policies import PolicyOptions
-
-    from lfd.policies.mobile import EMBEDDED_DETECTOR
+    from lfd.policies.mobile import EMBEDDED_DETECTOR, MONO_MISSING
 
     args.detector = args.detector or EMBEDDED_DETECTOR
     load_detector(args.detector)                      # not a detector folder: one line before any trial
     if args.depth == "mono":
-        from lfd.policies.mobile import MONO_MISSING
-
         raise LfdUserError(MONO_MISSING)
     out = args.out or Path(f"eval/results/mobile_{args.depth}")
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
     opts = PolicyOptions(detector=args.detector, depth=args.depth, arm=args.arm)
-    env_kwargs = {"n_blocks": args.blocks, "block": args.block, **({} if args.max_steps is None else {"max_episode_steps": args.max_steps})}
+    env_kwargs = {"n_blocks": args.blocks, "block": args.block}
+    if args.max_steps is not None:
+        env_kwargs["max_episode_steps"] = args.max_steps
     episodes = [Episode(args.seed + i) for i in range(args.trials)]
     trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
                                  rerun_dir=args.rerun_dir, progress=not args.no_progress)

@@ -1,5 +1,6 @@
 """One short mobile trial through the runner with the embedded detector: the robot starts 0.8 m from
-the repository's tag facing it, finds and lifts its block, and the same seed gives the same trial."""
+the repository's tag facing it, finds and lifts its block (the same seed giving the same trial is the
+runner's contract, tests/eval/test_runner.py, which covers (mobile, mobile_fsm))."""
 
 from __future__ import annotations
 
@@ -23,11 +24,8 @@ def _trial(rrd=None):
         env.close()
 
 
-def test_a_short_trial_finds_and_lifts_its_block_deterministically(tmp_path):
+def test_a_short_trial_finds_and_lifts_its_block(tmp_path):
     first = _trial(tmp_path / "trial.rrd")            # the head camera has no world pose: logged per step
     assert (tmp_path / "trial.rrd").stat().st_size > 100_000
     states = [s for s, _ in first.report.transitions]
     assert first.metrics.lifted and states[:2] == ["NAV_REPOSITORY", "NAV_BLOCK"] and "PICK" in states, first.row()
-    again = _trial()
-    assert (again.steps, again.metrics.final_xy, again.report.transitions) == \
-        (first.steps, first.metrics.final_xy, first.report.transitions)

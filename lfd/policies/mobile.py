@@ -146,7 +146,7 @@ class MobileFSMPolicy:
         if self.fsm.state is State.DONE:
             return None
         if cmd.arm is not None:
-            self.plan = self._arm_plan(cmd.arm, obs)
+            self.plan = self._arm_plan(cmd.arm)
             self._arm_running = True
             self.hold = self.plan.pop(0)
             return self._action(self.hold)
@@ -207,7 +207,7 @@ class MobileFSMPolicy:
         box, depth = self._last_box
         return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[self.fsm.block_class])
 
-    def _arm_plan(self, which: str, obs: dict) -> list[tuple[float, ...]]:
+    def _arm_plan(self, which: str) -> list[tuple[float, ...]]:
         cls = self.fsm.block_class
         height = BLOCK_HEIGHT[cls]
         start = self.hold[:4]

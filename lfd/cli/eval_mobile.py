@@ -5,6 +5,7 @@ deposition zone's tag and put it down; the seed's five-state controller (`mobile
     lfd eval mobile --depth rgbd --trials 50 --seed 3000 --workers 2          # the embedded detector
     lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
     lfd eval mobile --block red_cube --trials 50 --seed 3000                           # the seed's red cube
+    lfd eval mobile --depth mono --trials 50 --seed 4000 --workers 2       # depth from the RGB alone (embedded net)
 
 Trial i resets the testbed with seed S + i: the repository's block classes and places, the
 requested class (one of those there), the robot's start.  As in the seed's simulations one block
@@ -28,7 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("mobile", help="vision-only mobile pick and place: tags, detector, depth, five-state machine "
                        "(seed 002)", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--depth", choices=("rgbd", "mono"), default="rgbd",
-                   help="depth at the blocks: the RGB-D camera's, or a monocular network's (not built yet)")
+                   help="depth: the RGB-D camera's (default), or the monocular network's from the RGB alone")
+    p.add_argument("--depth-model", type=Path, default=None,
+                   help="--depth mono: an `lfd train depth` folder (default: the embedded one, lfd/assets/mobile/depth, "
+                        "trained by train/depth_arena.yaml)")
     p.add_argument("--arm", choices=("open", "closed"), default="closed",
                    help="open: the seed's predetermined arm poses; closed: aimed at the block's 3D position (default)")
     p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about 35 CPU-s a trial; split by --seed"), default=3,
@@ -57,15 +61,20 @@ def run(args: argparse.Namespace) -> int:
     from lfd.eval.runner import Episode, run_trials_parallel
     from lfd.models.detector.backends import load_detector
     from lfd.policies import PolicyOptions
-    from lfd.policies.mobile import EMBEDDED_DETECTOR, MONO_MISSING
+    from lfd.policies.mobile import EMBEDDED_DEPTH, EMBEDDED_DETECTOR
 
     args.detector = args.detector or EMBEDDED_DETECTOR
     load_detector(args.detector)                      # not a detector folder: one line before any trial
+    if args.depth_model is not None and args.depth != "mono":
+        raise LfdUserError("--depth-model is the monocular network's: add --depth mono, or leave it out")
     if args.depth == "mono":
-        raise LfdUserError(MONO_MISSING)
+        from lfd.models.depth import load_depth_model
+
+        args.depth_model = args.depth_model or EMBEDDED_DEPTH
+        load_depth_model(args.depth_model)            # not a depth model folder: one line before any trial
     out = args.out or Path(f"eval/results/mobile_{args.depth}")
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
-    opts = PolicyOptions(detector=args.detector, depth=args.depth, arm=args.arm)
+    opts = PolicyOptions(detector=args.detector, depth=args.depth, arm=args.arm, depth_model=args.depth_model)
     env_kwargs = {"n_blocks": args.blocks, "block": args.block}
     if args.max_steps is not None:
         env_kwargs["max_episode_steps"] = args.max_steps

@@ -68,6 +68,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     v.add_argument("--seed", type=SEED, default=0, help="view i uses seed + i")
     v.add_argument("--size", type=integer(64, 2048), default=416, help="square image side, px")
     v.add_argument("--test-share", type=real(0.0, 0.5), default=0.1, help="share of views in the test split")
+    v.add_argument("--depth", action="store_true",
+                   help="also write the true depth, depth/{train,test}/*.png (uint16 mm), from the poses a trial "
+                   "sees (facing the repository, close behind a block, anywhere): the set `lfd train depth` reads")
     v.add_argument("--out", required=True, type=out_dir, help="new (or empty) output folder")
     v.add_argument("--no-progress", action="store_true", help="no progress bar")
     v.set_defaults(func=run_arena_views)
@@ -115,11 +118,12 @@ def run_record(args) -> int:
 
 def run_arena_views(args) -> int:
     import cv2
+    import numpy as np
     from tqdm import tqdm
 
     from lfd.augment.writers import data_yaml, yolo_line
     from lfd.fileio import check_out_dir, partial_path, publish
-    from lfd.sim.arena_views import arena_view
+    from lfd.sim.arena_views import arena_view, depth_view
     from lfd.sim.objects import BLOCKS5
 
     check_out_dir(args.out)
@@ -127,12 +131,17 @@ def run_arena_views(args) -> int:
     n_test = min(args.images - 1, max(1, int(round(args.images * args.test_share)))) if args.test_share > 0 else 0
     counts = {"train": 0, "test": 0, "boxes": 0}
     for split in ("train", "test"):
-        for sub in ("images", "labels"):
+        for sub in ("images", "labels", "depth") if args.depth else ("images", "labels"):
             (tmp / sub / split).mkdir(parents=True, exist_ok=True)
     for i in tqdm(range(args.images), desc="views", unit="view", disable=args.no_progress):
         split = "test" if i >= args.images - n_test else "train"
-        rgb, boxes = arena_view(args.seed + i, args.size)
         stem = f"view_{args.seed + i:06d}"
+        if args.depth:
+            rgb, depth, boxes = depth_view(args.seed + i, args.size)
+            mm = np.clip(np.round(depth * 1000), 0, 65535).astype(np.uint16)
+            cv2.imwrite(str(tmp / "depth" / split / f"{stem}.png"), mm)
+        else:
+            rgb, boxes = arena_view(args.seed + i, args.size)
         cv2.imwrite(str(tmp / "images" / split / f"{stem}.png"), rgb[:, :, ::-1])
         lines = [yolo_line(BLOCKS5.index(cls), box, args.size, args.size) for cls, box in boxes]
         (tmp / "labels" / split / f"{stem}.txt").write_text("".join(f"{ln}\n" for ln in lines))
@@ -140,8 +149,9 @@ def run_arena_views(args) -> int:
         counts["boxes"] += len(boxes)
     (tmp / "data.yaml").write_text(data_yaml(list(BLOCKS5), "lfd sim arena-views (the mobile robot's head camera)"))
     publish(tmp, args.out)
+    then = f"lfd train depth --data {args.out}" if args.depth else f"lfd train detector --data {args.out / 'data.yaml'}"
     print(f"{args.out}: {counts['train']} train and {counts['test']} test views, {counts['boxes']} blocks labelled; "
-          f"train with `lfd train detector --data {args.out / 'data.yaml'}`")
+          f"train with `{then}`")
     return 0
 
 

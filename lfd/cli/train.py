@@ -20,9 +20,10 @@ SUBCOMMANDS: dict[str, str] = {
     "detector": "lfd.cli.train_detector",
     "prompt": "lfd.cli.train_prompt",
     "policy": "lfd.cli.train_policy",
+    "depth": "lfd.cli.train_depth",
 }
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    register_group(sub, "train", "train a model (cvrzs grasp regressors, detector, prompt, LeRobot policy)", __doc__, "train_model", "MODEL",
+    register_group(sub, "train", "train a model (cvrzs grasp regressors, detector, prompt, LeRobot policy, mobile depth)", __doc__, "train_model", "MODEL",
                    SUBCOMMANDS.values())

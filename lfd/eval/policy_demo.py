@@ -16,8 +16,8 @@ from pathlib import Path
 
 from lfd.policies.scene_state import POUR_SCENE_NAMES
 
-ROLLOUTS = 4            # scenes the replay demonstrator runs (all kept, successful or not)
-STEPS = 300             # lerobot-train steps
+ROLLOUTS = 2            # scenes the replay demonstrator runs (all kept, successful or not)
+STEPS = 150             # lerobot-train steps
 TINY_ACT = {   # train/policy_pour_state_act.yaml's inputs and chunks, shrunk: the containers and the clock, no joints
     "policy.input_features": {"observation.environment_state": {"type": "ENV", "shape": [len(POUR_SCENE_NAMES)]}},
     "policy.chunk_size": 10, "policy.n_action_steps": 5, "policy.dim_model": 64, "policy.n_heads": 2,

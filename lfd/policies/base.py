@@ -53,6 +53,7 @@ class PolicyOptions:
     device: str = "cpu"
     hand_yaw: int = 0                   # pour planners: +1 or -1 keeps that hand yaw in every scene; 0: either
     depth: str = "rgbd"                 # mobile: depth at the blocks from the RGB-D camera or "mono" (a network)
+    depth_model: Path | None = None     # mobile, mono: a folder of `lfd train depth`; None: embedded
     arm: str = "closed"                 # mobile: "open" (the seed's fixed arm poses) or "closed" (aimed by depth)
 
     def need(self, field: str, flag: str, why: str):

@@ -9,10 +9,10 @@ run the pick and place sequences (lfd.policies.mobile_arm).
     action = policy.act(obs)                               # (7,): arm targets, fingers, wheel speeds
 
 What it reads: the RGB-D frame, the calibrated K and the camera mount (`camera/head`), the task
-text; never the simulator's state.  Depth at a block comes from the RGB-D camera (`depth="rgbd"`)
-or from a monocular network (`depth="mono"`: a model with `predict(rgb) -> depth`; lfd does not
-train one yet, so the registry refuses "mono"), the only difference between the seed's two
-simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
+text; never the simulator's state.  Depth comes from the RGB-D camera (`depth="rgbd"`) or from
+the monocular network of `lfd train depth` (`depth="mono"`: lfd.models.depth, `predict(rgb, K,
+base_from_camera) -> depth`, the embedded EMBEDDED_DEPTH by default): the only difference between
+the seed's two simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
 with the block at a fixed reach straight ahead; the waist stays at 0); "closed" aims the waist and
 the reach at the block's 3D position back-projected from its depth when the base stops.
 
@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 from lfd.envs import spec as S
-from lfd.errors import LfdUserError
 from lfd.policies.base import PolicyOptions, register_policy
 from lfd.policies.mobile_arm import Waypoint, pick_sequence, place_sequence
 from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
@@ -37,11 +36,10 @@ from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
 CAMERA = "head"
 EMBEDDED_DETECTOR = Path(__file__).resolve().parents[1] / "assets" / "mobile" / "detector"   # train/detector_arena.yaml
+EMBEDDED_DEPTH = Path(__file__).resolve().parents[1] / "assets" / "mobile" / "depth"         # train/depth_arena.yaml
 CONTROL_DT = 0.1
 DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
-MONO_MISSING = ("--depth mono: lfd has no monocular depth network yet (`lfd train depth` is not built, issue #20); "
-                "use --depth rgbd")
 GRASP_REACH = 0.24            # m ahead of the waist axis: the open-loop arm's pick (the block then in full view)
 PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
 # Each class's extent along the approach (the near face to the centre, m) and its height: the
@@ -183,7 +181,7 @@ class MobileFSMPolicy:
     def _depth(self, obs: dict) -> np.ndarray:
         if self.depth_mode == "rgbd":
             return obs[S.DEPTH][CAMERA]
-        return self.depth_model.predict(obs[S.PIXELS][CAMERA])
+        return self.depth_model.predict(obs[S.PIXELS][CAMERA], self.K, self.base_from_camera)
 
     def _blocks(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[BlockSeen, ...]:
         from lfd.policies.mobile_percepts import block_depth
@@ -232,14 +230,17 @@ class MobileFSMPolicy:
 
 
 @register_policy("mobile_fsm", ("mobile",), "seed 002's controller: tags + blocks5 detector + depth -> the five-state "
-                 "machine -> wheels and the pick/place arm; --detector DIR, --depth rgbd|mono, --arm open|closed")
+                 "machine -> wheels and the pick/place arm; --detector DIR, --depth rgbd|mono (--depth-model DIR), --arm open|closed")
 def _make(env_info: S.EnvInfo, opts: PolicyOptions) -> MobileFSMPolicy:
     from lfd.models.detector.backends import load_detector
 
     det = load_detector(opts.detector or EMBEDDED_DETECTOR)
+    model = None
     if opts.depth == "mono":
-        raise LfdUserError(MONO_MISSING)
-    return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm)
+        from lfd.models.depth import load_depth_model
+
+        model = load_depth_model(opts.depth_model or EMBEDDED_DEPTH)
+    return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm, depth_model=model)
 
 
 __all__ = ["MobileFSMPolicy", "expand", "grasp_depth", "target_class", "wheel_speeds"]

@@ -13,7 +13,8 @@ stands in the repository (`--blocks` for more).  A trial succeeds when a block o
 class rests inside the deposition zone and the gripper has let it go; a failure gives what
 happened (not picked, dropped, still held) and the seed's mode (navigation, detection, depth).
 Writes OUT.md and OUT.json (default eval/results/mobile_<depth>).  Develop on seeds below 1000;
-report on a fresh range you did not tune on.  About 35 CPU-s a trial here (2-core CPU).
+report on a fresh range you did not tune on.  About 35 CPU-s a trial here with RGB-D, 50 with
+the monocular network (2-core CPU).
 """
 
 from __future__ import annotations

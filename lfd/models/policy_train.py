@@ -24,6 +24,7 @@ import resource
 import shlex
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -148,6 +149,16 @@ def plot_losses(points: list[tuple[int, float]], path: Path, title: str) -> None
     plt.close(fig)
 
 
+EXIT_GRACE_S = 60     # after "End of training", how long the launched processes get to exit
+
+
+def _wait(proc: subprocess.Popen, seconds: float) -> int | None:
+    try:
+        return proc.wait(seconds)
+    except subprocess.TimeoutExpired:
+        return None
+
+
 def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume: bool = False,
                  echo: bool = True) -> dict:
     """Run lerobot-train; returns (and writes OUT/lfd_train.json) the command, steps, CPU time, losses."""
@@ -161,12 +172,31 @@ def train_policy(recipe: PolicyRecipe, root: str | Path, out: str | Path, resume
     before = _read_summary(out) if resume else {}
     log_lines: list[str] = []
     t0, c0 = time.monotonic(), _children_cpu()
+    ended, hung = threading.Event(), threading.Event()
     with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) as proc:
+        def watchdog() -> None:
+            """Under torchrun a rank has hung at exit after the end of training (once, in the suite):
+            stop the launch when it has not exited EXIT_GRACE_S after the end."""
+            ended.wait()
+            if _wait(proc, EXIT_GRACE_S) is None:
+                hung.set()
+                proc.terminate()
+
+        if recipe.processes > 1:
+            threading.Thread(target=watchdog, daemon=True).start()
         for line in proc.stdout:
             log_lines.append(line)
+            if "End of training" in line:
+                ended.set()
             if echo and ("smpl:" in line or "End of training" in line):
                 print(line.rstrip(), flush=True)
+    ended.set()
     log = "".join(log_lines)
+    final = out / "checkpoints" / "last" / "pretrained_model" / "model.safetensors"
+    if hung.is_set() and final.is_file():
+        log += (f"\nlfd: training ended and its checkpoint is written, but a process had not exited {EXIT_GRACE_S} s "
+                "later; it was stopped\n")
+        proc.returncode = 0
     out.mkdir(parents=True, exist_ok=True)
     (out / "lerobot_train.log").write_text(log)
     if proc.returncode != 0:

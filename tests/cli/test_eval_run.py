@@ -49,13 +49,12 @@ def test_a_learned_policy_on_pour_gets_the_demo_as_its_dtw_reference(pour_datase
     assert "Regenerate with:" in md and "**Success: 0/2" in md and "95% Wilson interval" in md
 
 
-def test_parallel_workers_give_the_single_process_rows(pour_dataset, tmp_path):
-    """--workers 2: spawned processes, rows in seed order, equal to one process's but for cpu_s (the
-    replay policy: what is tested is the runner's split and merge, not a policy)."""
+def test_parallel_workers_give_the_single_process_rows(pour_dataset, act_checkpoints, tmp_path):
+    """--workers 2: spawned processes, rows in seed order, equal to one process's but for cpu_s."""
     rows = {}
     for workers in ("1", "2"):
         out = tmp_path / f"w{workers}"
-        assert main(["eval", "run", "--task", "pour", "--policy", "replay",
+        assert main(["eval", "run", "--task", "pour", "--policy", "lerobot", "--checkpoint", str(act_checkpoints["pour"]),
                      "--dataset", str(pour_dataset), "--episodes", "3", "--seed", "1000", "--max-steps", "5",
                      "--workers", workers, "--out", str(out), "--no-progress"]) == 0
         rows[workers] = [{k: v for k, v in r.items() if k != "cpu_s"}

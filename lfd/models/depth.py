@@ -200,7 +200,7 @@ def load_views(roots, split: str) -> tuple[list[tuple[Path, str]], np.ndarray, n
 
 
 def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.ndarray,
-                progress: bool = True, log=None) -> tuple[MonoDepth, dict]:
+                progress: bool = True) -> tuple[MonoDepth, dict]:
     """Train on the folders' train splits; returns the model and its training record (loss history, CPU time)."""
     import torch
     from tqdm import tqdm
@@ -254,8 +254,8 @@ def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.nda
 @dataclass
 class DepthScores:
     blocks: list            # [(true near-face depth, predicted, class)] per block box
-    pixel_abs_rel: float    # mean |pred - true| / true over the floor-and-below-FAR pixels of all views
-    walls: list             # [(true wall-ahead, predicted)] per view where the true depth has one
+    pixel_abs_rel: float    # mean over the views of |pred - true| / true on the pixels nearer than FAR
+    walls: list             # [(true wall-ahead, predicted)] per view (None: no wall ahead in that depth)
 
     def summary(self, band: tuple[float, float] = (0.3, 1.5)) -> dict:
         b = np.array([(t, p) for t, p, _ in self.blocks if t is not None and p is not None], float).reshape(-1, 2)

@@ -79,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
     from lfd.cli.main import command_line
     from lfd.errors import LfdUserError
     from lfd.fileio import check_out_dir, partial_path, publish
-    from lfd.models.depth import evaluate_depth, save_depth_model, train_depth
+    from lfd.eval.depth_accuracy import evaluate_depth
+    from lfd.models.depth import save_depth_model, train_depth
 
     cfg = build_config(args)
     sizes = set()
@@ -122,7 +123,7 @@ def write_page(stem: Path, summary: dict, scores, record: dict, cfg, command: st
 
     from lfd.fileio import atomic_write
 
-    b = np.array([(t, p) for t, p, _ in scores.blocks if t is not None and p is not None], float).reshape(-1, 2)
+    b = scores.pairs()
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].scatter(b[:, 0], b[:, 1], s=5)
     lim = [0, max(2.0, float(b.max()) if b.size else 2.0)]

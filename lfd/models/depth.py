@@ -13,8 +13,8 @@ learns is where things stand up from it (blocks, walls) and how far they are, fr
 the floor.  Input and output are at half the camera's resolution (`scale`); `predict` resizes back.
 
 Training (`train_depth`) is a plain L1 loss on log depth, pixels that stand up from the floor
-weighted more, on random crops (the network is fully convolutional) with horizontal flips; `evaluate_depth` scores held-out views the way the controller
-reads depth: the depth at each block's box (lfd.policies.mobile_percepts.block_depth).
+weighted more, on random crops (the network is fully convolutional) with horizontal flips.
+lfd.eval.depth_accuracy scores held-out views the way the controller reads depth.
 Units: metres; images RGB uint8.
 """
 
@@ -56,8 +56,10 @@ class DepthConfig:
 def floor_prior(K: np.ndarray, base_from_camera: np.ndarray, h: int, w: int, far: float = FAR) -> np.ndarray:
     """(h, w) float32: the depth (z along the optical axis) at which each pixel's ray meets the floor
     (base frame z = 0), `far` where it points at or above the horizon or meets the floor beyond it."""
-    v, u = np.mgrid[0:h, 0:w].astype(float)
-    rays = np.stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones_like(u)], -1)   # z = 1
+    from lfd.geometry.camera import pixel_rays
+
+    rx, ry = pixel_rays(K, w, h)
+    rays = np.stack([rx, ry, np.ones_like(rx)], -1).astype(float)                            # z = 1
     down = -(rays @ np.asarray(base_from_camera, float)[:3, :3].T)[..., 2]                     # metres fallen per unit z
     height = float(base_from_camera[2, 3])
     with np.errstate(divide="ignore"):
@@ -182,7 +184,7 @@ def load_depth_model(path: str | Path) -> MonoDepth:
     return MonoDepth(net, cfg, meta)
 
 
-# --- data, training, evaluation ---------------------------------------------------------------------
+# --- data and training ---------------------------------------------------------------------
 def load_views(roots, split: str) -> tuple[list[tuple[Path, str]], np.ndarray, np.ndarray]:
     """The (folder, stem) of each view, RGB (N, S, S, 3) uint8 and true depth (N, S, S) float32 m
     (FAR where the renderer sees nothing that near) of a split of one or more folders written by
@@ -251,59 +253,5 @@ def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.nda
     return MonoDepth(net, cfg), record
 
 
-@dataclass
-class DepthScores:
-    blocks: list            # [(true near-face depth, predicted, class)] per block box
-    pixel_abs_rel: float    # mean over the views of |pred - true| / true on the pixels nearer than FAR
-    walls: list             # [(true wall-ahead, predicted)] per view (None: no wall ahead in that depth)
-
-    def summary(self, band: tuple[float, float] = (0.3, 1.5)) -> dict:
-        b = np.array([(t, p) for t, p, _ in self.blocks if t is not None and p is not None], float).reshape(-1, 2)
-        inside = b[(b[:, 0] >= band[0]) & (b[:, 0] <= band[1])]
-        err = np.abs(inside[:, 1] - inside[:, 0])
-        bins = [(0.1, 0.3), (0.3, 0.6), (0.6, 1.0), (1.0, 1.5), (1.5, 3.0)]
-        per_bin = {}
-        for lo, hi in bins:
-            e = np.abs(np.diff(b[(b[:, 0] >= lo) & (b[:, 0] < hi)], axis=1)).ravel()
-            per_bin[f"{lo}-{hi}"] = {"blocks": int(e.size), "median_cm": round(float(np.median(e)) * 100, 2) if e.size else None,
-                                     "p90_cm": round(float(np.percentile(e, 90)) * 100, 2) if e.size else None}
-        w = np.array([(t, p) for t, p in self.walls if t is not None], dtype=object).reshape(-1, 2)
-        miss = sum(p is None for _, p in w)
-        werr = np.array([abs(p - t) for t, p in w if p is not None], float)
-        return {"band_m": list(band), "blocks_in_band": int(len(inside)),
-                "median_abs_error_cm": round(float(np.median(err)) * 100, 2) if err.size else None,
-                "p90_abs_error_cm": round(float(np.percentile(err, 90)) * 100, 2) if err.size else None,
-                "by_distance": per_bin, "pixel_abs_rel": round(self.pixel_abs_rel, 4),
-                "wall_ahead": {"views": int(len(w)), "missed": int(miss),
-                               "median_abs_error_cm": round(float(np.median(werr)) * 100, 2) if werr.size else None}}
-
-
-def evaluate_depth(model: MonoDepth, roots, split: str, K: np.ndarray, base_from_camera: np.ndarray,
-                   progress: bool = True) -> DepthScores:
-    """Score the model on a split: each labelled block's depth as the controller reads it
-    (block_depth in its box) from the prediction vs from the true depth, the wall ahead likewise."""
-    from tqdm import tqdm
-
-    from lfd.policies.mobile_percepts import block_depth, wall_ahead
-
-    views, rgb, depth = load_views(roots, split)
-    if not views:
-        raise ValueError(f"{roots}: no {split} views in depth/{split} (write them with `lfd sim arena-views --depth`)")
-    up = np.asarray(base_from_camera, float)[2, :3]
-    blocks, walls, rel = [], [], []
-    size = rgb.shape[1]
-    for (root, stem), im, d in tqdm(list(zip(views, rgb, depth)), desc="depth eval", unit="view", disable=not progress):
-        pred = model.predict(im, K, base_from_camera)
-        ok = d < FAR
-        rel.append(float(np.mean(np.abs(pred[ok] - d[ok]) / d[ok])))
-        true_d = np.where(ok, d, 0.0)
-        for line in (root / "labels" / split / f"{stem}.txt").read_text().splitlines():
-            c, cx, cy, bw, bh = (float(v) for v in line.split())
-            box = ((cx - bw / 2) * size, (cy - bh / 2) * size, (cx + bw / 2) * size, (cy + bh / 2) * size)
-            blocks.append((block_depth(true_d, box), block_depth(pred, box), int(c)))
-        walls.append((wall_ahead(true_d, K, up), wall_ahead(pred, K, up)))
-    return DepthScores(blocks, float(np.mean(rel)), walls)
-
-
-__all__ = ["DepthConfig", "DepthScores", "MonoDepth", "evaluate_depth", "floor_prior", "load_depth_model",
-           "load_views", "save_depth_model", "scaled_K", "train_depth"]
+__all__ = ["DepthConfig", "MonoDepth", "floor_prior", "load_depth_model", "load_views", "save_depth_model",
+           "scaled_K", "train_depth"]

@@ -82,13 +82,12 @@ def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: n
     seed's Table 4.1 sizes); without it the middle of the near face and the far end of the top
     (the 95th percentile), which a sphere's or a bar's far side, seen only from above, pulls short.
     The middle across it; z half its top.  None when fewer than 10 pixels see it."""
+    from lfd.geometry.camera import backproject, transform_points
+
     h, w = depth.shape
     x0, y0, x1, y1 = (int(np.clip(v, 0, lim)) for v, lim in zip(box, (w - 1, h - 1, w - 1, h - 1)))
-    v, u = np.mgrid[y0:y1 + 1, x0:x1 + 1]
-    z = depth[y0:y1 + 1, x0:x1 + 1].ravel()
-    ok = z > 0
-    pts = _rays(K, u.ravel()[ok].astype(float), v.ravel()[ok].astype(float)) * z[ok, None]
-    pts = pts @ base_from_camera[:3, :3].T + base_from_camera[:3, 3]
+    pts, _ = backproject(depth[y0:y1 + 1, x0:x1 + 1], K, offset=(y0, x0))
+    pts = transform_points(base_from_camera, pts)
     pts = pts[pts[:, 2] > floor]
     if len(pts) < 10:
         return None

@@ -97,6 +97,10 @@ HAND_YAW_HELP = ("pour planners: keep one hand yaw (+1 or -1) in every scene; de
                  "demonstrator with one yaw gives a learned policy one mode to learn")
 
 
+RIM_SIDE_HELP = ("pour planners: keep one side of the rim (+1 or -1) in every scene; default 0, whichever the "
+                 "IK tracks best per scene.  Like --hand-yaw: one side gives a learned policy one mode to learn")
+
+
 def hand_yaw(text: str) -> int:
     if text not in ("+1", "1", "-1", "0"):
         raise argparse.ArgumentTypeError(f"{text!r}: choose +1 or -1 (or 0: either yaw, per scene)")

@@ -17,7 +17,8 @@ from pathlib import Path
 
 from lfd.datasets.features import VIDEO_CODECS
 from lfd.errors import LfdUserError
-from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, demo_input, hand_yaw, image_size, integer,
+from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, RIM_SIDE_HELP, SEED,
+                          demo_input, hand_yaw, image_size, integer,
                           out_dir, real, repo_id)
 
 
@@ -116,6 +117,7 @@ def _register_rollouts(s: argparse._SubParsersAction) -> None:
                         "episode began as observation.environment_state")
     r.add_argument("--only-successful", action="store_true", help="keep the successful episodes only")
     r.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
+    r.add_argument("--rim-side", type=hand_yaw, default=0, help=RIM_SIDE_HELP)
     r.add_argument("--max-steps", type=integer(1, 100_000), default=None, help="control steps before a scene is cut")
     r.add_argument("--repo-id", type=repo_id, default="lfd/rollouts", help="dataset name (default lfd/rollouts)")
     r.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")
@@ -175,7 +177,7 @@ def run_rollouts(args) -> int:
     job = RolloutJob(args.task, args.policy, args.episodes, args.seed,
                      None if args.from_dataset is None else str(args.from_dataset), args.episode, args.images,
                      args.env_state, args.only_successful, args.repo_id, args.max_steps, args.hand_yaw,
-                     args.image_size)
+                     args.image_size, args.rim_side)
     doc = write_rollouts(job, args.out, progress=not args.no_progress)
     print(f"dataset {args.out}: {doc['kept']} episodes kept of {len(doc['episodes'])} scenes "
           f"({doc['success_rate']:.0%} successful)")

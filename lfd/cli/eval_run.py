@@ -20,7 +20,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, SEED, check_writable, device, hand_yaw, integer,
+from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, RIM_SIDE_HELP, SEED,
+                          check_writable, device, hand_yaw, integer,
                           out_dir, out_stem)
 
 MAX_EPISODES = MAX_TRIALS
@@ -44,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1,
                    help="trials in parallel processes (each its own env and policy; default 1)")
     p.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
+    p.add_argument("--rim-side", type=hand_yaw, default=0, help=RIM_SIDE_HELP)
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None, help="control steps before a trial is cut (env default)")
     p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
     p.add_argument("--out", type=out_stem, help="results stem: OUT.md, OUT.json (default eval/results/run_<task>_<policy>)")
@@ -104,7 +106,8 @@ def run(args: argparse.Namespace) -> int:
     from lfd.policies import PolicyOptions
 
     opts = PolicyOptions(tuple(args.dataset), args.episode, args.prompt_model, args.detector, args.cvrzs,
-                         args.checkpoint, args.device, args.hand_yaw)
+                         args.checkpoint, args.device, args.hand_yaw,
+                         rim_side=args.rim_side)
     out = args.out or Path(f"eval/results/run_{args.task}_{args.policy}")
     check_writable(out.with_suffix(".md"), "--out (default)", folder=False)
     env_kwargs, meter_kwargs = scene(args)

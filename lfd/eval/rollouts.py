@@ -49,6 +49,7 @@ class RolloutJob:
     max_steps: int | None = None
     hand_yaw: int = 0                 # pour planners: one hand yaw in every scene (PolicyOptions.hand_yaw)
     image_size: tuple[int, int] | None = None   # (width, height) the camera is recorded at; None: the env's
+    rim_side: int = 0                 # pour planners: one side of the rim in every scene (PolicyOptions.rim_side)
 
 
 def robot_features(cameras: dict[str, tuple[int, int]] | None = None) -> dict:
@@ -164,11 +165,12 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
             save_episode_quietly(ds)
             cams.append({CAMERAS[job.task]: buf.camera})
         record.append({"seed": t.seed, "success": t.success, "reason": t.reason, "steps": t.steps,
-                       "kept": kept, "episode_index": ds.meta.total_episodes - 1 if kept else None})
+                       "grasp": getattr(t.report, "grasp", None), "kept": kept,
+                       "episode_index": ds.meta.total_episodes - 1 if kept else None})
         buf.frames = []
 
     opts = PolicyOptions(datasets=(job.from_dataset,) if job.from_dataset else (), episode=job.episode,
-                         hand_yaw=job.hand_yaw)
+                         hand_yaw=job.hand_yaw, rim_side=job.rim_side)
     try:
         run_trials(job.task, job.policy, [Episode(job.seed + i) for i in range(job.episodes)], opts,
                    env_kwargs=env_kwargs, meter_kwargs=meter_kwargs, progress=progress, on_trial=keep, collect=buf,

@@ -55,6 +55,7 @@ class PolicyOptions:
     depth: str = "rgbd"                 # mobile: depth at the blocks from the RGB-D camera or "mono" (a network)
     depth_model: Path | None = None     # mobile, mono: a folder of `lfd train depth`; None: embedded
     arm: str = "closed"                 # mobile: "open" (the seed's fixed arm poses) or "closed" (aimed by depth)
+    rim_side: int = 0                   # pour planners: +1 or -1 keeps that side of the rim in every scene; 0: either
 
     def need(self, field: str, flag: str, why: str):
         value = getattr(self, field)

@@ -171,13 +171,14 @@ class PourPlan:
     info: dict = field(default_factory=dict)
 
 
-def grasp_candidates(src: Cyl, towards: np.ndarray,
-                     yaws: tuple[float, ...] = (1.0, -1.0)) -> list[tuple[str, "object"]]:
+def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1.0, -1.0),
+                     sides: tuple[float, ...] = (-1.0, 1.0)) -> list[tuple[str, "object"]]:
     """TCP poses in the source's frame (origin at its cylinder centre, world-aligned axes), best first.
 
     Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
     wider one is pinched at its rim (one finger inside, one outside) at either side of the pour
-    direction `towards`, each with the hand yaws `yaws` (+1, -1: half a wrist turn apart).  Which
+    direction `towards` (`sides`: -1 for side-, +1 for side+), each with the hand yaws `yaws` (+1, -1:
+    half a wrist turn apart).  Which
     of them the Panda can carry through the whole tilt depends on where the pour happens; the
     evaluation checks each by IK and takes the first reachable.
     """
@@ -192,7 +193,7 @@ def grasp_candidates(src: Cyl, towards: np.ndarray,
     # (name, rim direction, finger axis): either side of the rim, fingers across the pour
     # direction, so the tilt is a roll about the finger axis.  (The back of the rim, fingers along
     # the pour, was tried: its tilted wrist lands beyond the Panda's reach in every seeded scene.)
-    places = [("side-", -a, a), ("side+", a, a)]
+    places = [(label, s * a, a) for label, s in (("side-", -1.0), ("side+", 1.0)) if whole or s in sides]
     for label, rim, fingers in places:
         for yaw in yaws:
             y = yaw * fingers
@@ -209,10 +210,12 @@ def grasp_candidates(src: Cyl, towards: np.ndarray,
 
 class PourPolicy:
     """Plans the pour of `demo` for a live observation; `align=False` is the baseline's replay
-    relative to the grasped object alone; `yaws` the hand yaws of its grasp candidates."""
+    relative to the grasped object alone; `yaws` and `sides` the hand yaws and rim sides of its grasp
+    candidates (`grasp_candidates`)."""
 
-    def __init__(self, demo: DemoRef, align: bool = True, yaws: tuple[float, ...] = (1.0, -1.0)) -> None:
-        self.demo, self.align, self.yaws = demo, align, yaws
+    def __init__(self, demo: DemoRef, align: bool = True, yaws: tuple[float, ...] = (1.0, -1.0),
+                 sides: tuple[float, ...] = (-1.0, 1.0)) -> None:
+        self.demo, self.align, self.yaws, self.sides = demo, align, yaws, sides
 
     def plan(self, live: list[Cyl], home_tcp) -> list[PourPlan]:
         src, tgt = match_roles(live, self.demo)
@@ -220,7 +223,7 @@ class PourPolicy:
         centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec)
         towards = tgt.center - start if self.align else self.demo.target.center - self.demo.source.center
         plans = []
-        for name, grasp in grasp_candidates(src, towards, self.yaws):
+        for name, grasp in grasp_candidates(src, towards, self.yaws, self.sides):
             plans.append(self._plan_for(src, start, centres, rots, grasp, home_tcp, name))
             plans[-1].info.update(source=src, target=tgt, start=start)
         return plans

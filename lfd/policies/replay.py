@@ -10,7 +10,8 @@ keep the one whose path the arm's IK tracks best (position weighted over tilt, j
 tick), and then stream its joint targets, one per demo frame.  `hand_yaw` (+1 or -1) keeps the
 candidates of that hand yaw only: the two yaws differ by half a turn of the wrist, so a demonstrator
 that takes either per scene gives a learned policy two modes to average (`lfd dataset rollouts
---hand-yaw`).
+--hand-yaw`).  `rim_side` (+1 or -1) does the same for the two sides of the rim: which of them the IK
+tracks best changes across scenes, a second switch between modes (`--rim-side`).
 """
 
 from __future__ import annotations
@@ -46,12 +47,15 @@ class PourReport:
 class PourPlanner:
     camera_every = 0
 
-    def __init__(self, env_info: EnvInfo, demo, library: list | None = None, hand_yaw: int = 0) -> None:
+    def __init__(self, env_info: EnvInfo, demo, library: list | None = None, hand_yaw: int = 0,
+                 rim_side: int = 0) -> None:
         from lfd.policies.arm import ArmKinematics
 
-        if hand_yaw not in (-1, 0, 1):
-            raise LfdUserError(f"--hand-yaw {hand_yaw}: choose +1 or -1 (or 0: either, per scene)")
-        self.env_info, self.demo, self.library, self.hand_yaw = env_info, demo, library, hand_yaw
+        for flag, value in (("--hand-yaw", hand_yaw), ("--rim-side", rim_side)):
+            if value not in (-1, 0, 1):
+                raise LfdUserError(f"{flag} {value}: choose +1 or -1 (or 0: either, per scene)")
+        self.env_info, self.demo, self.library = env_info, demo, library
+        self.hand_yaw, self.rim_side = hand_yaw, rim_side
         self.arm = ArmKinematics(env_info.robot_base)
         self._marks: list = []
         self._ik = None
@@ -72,7 +76,9 @@ class PourPlanner:
         ee = obs[S.EE_POSE]
         try:
             yaws = (float(self.hand_yaw),) if self.hand_yaw else (1.0, -1.0)
-            plans = PourPolicy(used, align=self.library is None, yaws=yaws).plan(live, Pose(ee[:3, 3], ee[:3, :3]))
+            sides = (float(self.rim_side),) if self.rim_side else (-1.0, 1.0)
+            plans = PourPolicy(used, align=self.library is None, yaws=yaws,
+                               sides=sides).plan(live, Pose(ee[:3, 3], ee[:3, :3]))
         except ValueError as exc:   # fewer than two containers seen
             self._report.error = str(exc)
             return
@@ -133,11 +139,11 @@ def _demos(opts: PolicyOptions) -> list:
                  "(thesis §6.2-6.3); --dataset: the demo")
 def make_replay(env_info: EnvInfo, opts: PolicyOptions) -> PourPlanner:
     return PourPlanner(env_info, _demos(PolicyOptions(datasets=opts.datasets[:1], episode=opts.episode))[0],
-                       hand_yaw=opts.hand_yaw)
+                       hand_yaw=opts.hand_yaw, rim_side=opts.rim_side)
 
 
 @register_policy("dinobot", ("pour",), "DINOBot-style baseline (§5): retrieve the most similar demo among "
                  "--dataset ..., replay it relative to the grasped object")
 def make_dinobot(env_info: EnvInfo, opts: PolicyOptions) -> PourPlanner:
     library = _demos(opts)
-    return PourPlanner(env_info, library[0], library=library, hand_yaw=opts.hand_yaw)
+    return PourPlanner(env_info, library[0], library=library, hand_yaw=opts.hand_yaw, rim_side=opts.rim_side)

@@ -165,6 +165,8 @@ CASES = [
     (["eval", "run", "--task", "pour", "--policy", "replay", "--device", "cuda:x"], 2, "use cpu, cuda or cuda:N"),
     (["eval", "run", "--task", "pour", "--policy", "replay", "--max-steps", "0"], 2, "argument --max-steps"),
     (["eval", "run", "--task", "pour", "--policy", "replay", "--hand-yaw", "2"], 2, "choose +1 or -1"),
+    (["dataset", "rollouts", "--task", "pour", "--policy", "replay", "--rim-side", "x", "--out", "o"], 2,
+     "choose +1 or -1"),
     (["eval", "run", "--task", "pour", "--policy", "replay", "--workers", "0"], 2, "argument --workers"),
     (["dataset", "merge", "{tmp}", "--out", "{tmp}/m"], 2, "pass two or more rollout datasets"),
     (["eval", "run", "--task", "pick", "--policy", "cvrzs_pick", "--out", "{file}/r"], 2, "is a file, not a folder"),

@@ -162,7 +162,8 @@ def test_merged_rollouts_keep_every_episode_and_its_origin(rollouts, pour_datase
 
     more = tmp_path / "more"
     assert main(["dataset", "rollouts", "--task", "pour", "--from-dataset", str(pour_dataset), "--policy", "replay",
-                 "--hand-yaw", "+1", "--episodes", "1", "--seed", "5", "--max-steps", "40", "--images", "--env-state",
+                 "--hand-yaw", "+1", "--rim-side", "+1", "--episodes", "1", "--seed", "5", "--max-steps", "40", "--images",
+                 "--env-state",
                  "--out", str(more), "--no-progress"]) == 0
     merged = tmp_path / "merged"
     assert main(["dataset", "merge", str(rollouts), str(more), "--out", str(merged), "--no-progress"]) == 0
@@ -175,6 +176,8 @@ def test_merged_rollouts_keep_every_episode_and_its_origin(rollouts, pour_datase
     doc = json.loads((merged / "meta" / "lfd_rollouts.json").read_text())
     assert [(e["seed"], e["episode_index"], e["source"]) for e in doc["episodes"]] == [(3, 0, 0), (4, 1, 0), (5, 2, 1)]
     assert [m["job"]["hand_yaw"] for m in doc["merged_from"]] == [0, 1] and doc["kept"] == 3
+    assert [m["job"]["rim_side"] for m in doc["merged_from"]] == [0, 1]
+    assert doc["episodes"][2]["grasp"] == "rim side+ yaw+1"     # the one grasp the flags leave
     assert read_dataset_calibration(merged, 2)["front"].width == read_dataset_calibration(more, 0)["front"].width
     assert main(["dataset", "validate", str(merged)]) == 0
     blind = tmp_path / "blind"

@@ -52,7 +52,11 @@ def test_grasps_pinch_the_rim_or_take_a_narrow_top_whole():
         np.testing.assert_allclose(g.rot[:, 2], [0, 0, -1])           # top-down approach
         assert abs(g.rot[:, 1] @ g.pos / 0.046) == pytest.approx(1)   # fingers close across the wall
         np.testing.assert_allclose(g.rot.T @ g.rot, np.eye(3), atol=1e-12)
+    names = lambda **kw: [n for n, _ in grasp_candidates(cup, np.array([1.0, 0, 0]), **kw)]  # noqa: E731
+    assert names() == ["rim side- yaw+1", "rim side- yaw-1", "rim side+ yaw+1", "rim side+ yaw-1"]
+    assert names(yaws=(1.0,), sides=(1.0,)) == ["rim side+ yaw+1"]
     neck = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.042, 0.17, top_radius=0.026)
+    assert len(grasp_candidates(neck, np.array([0, 1.0, 0]), sides=(1.0,))) == 4   # a whole top has no side
     for name, g in grasp_candidates(neck, np.array([0, 1.0, 0])):
         assert name.startswith("whole") and np.hypot(*g.pos[:2]) == 0.0
         assert 2 * neck.top_radius < MAX_OPENING

@@ -54,7 +54,8 @@ def summarize(name: str, doc: dict) -> dict:
             "cpu_s_per_trial": float(np.mean(cpu)) if cpu else None,
             "train_cpu_min": train["cpu_s"] / 60 if train else None, "train_steps": train.get("steps"),
             "episodes_trained": train.get("episodes_trained"), "reasons": doc.get("reasons", {}),
-            "recipe_key": json.dumps({k: v for k, v in (train.get("recipe") or {}).items() if k != "episodes"},
+            "recipe_key": json.dumps({"dataset": train.get("dataset"),
+                                      **{k: v for k, v in (train.get("recipe") or {}).items() if k != "episodes"}},
                                      sort_keys=True)}
 
 
@@ -94,7 +95,7 @@ def plot_success_vs_episodes(lines: list[dict], path: Path) -> bool:
     xs = [s["episodes_trained"] for s in trained]
     ax.set_xscale("log")
     ax.set_xlim(min(xs) / 1.6, max(xs) * 1.6)
-    groups: dict[str, list[dict]] = {}     # one line per recipe (its episodes aside)
+    groups: dict[str, list[dict]] = {}     # one line per recipe and dataset (its first N episodes aside)
     for s in trained:
         groups.setdefault(s["recipe_key"], []).append(s)
     for members in groups.values():
@@ -106,7 +107,11 @@ def plot_success_vs_episodes(lines: list[dict], path: Path) -> bool:
     untrained = [s for s in lines if not s["episodes_trained"]]
     for s, style in zip(untrained, ["--", ":", "-.", (0, (5, 1))] * len(untrained)):
         ax.axhline(s["k"] / s["n"], ls=style, lw=1, color="grey", label=f"{s['name']} (no training)")
-    ax.set_xticks(sorted(set(xs)), [str(x) for x in sorted(set(xs))])
+    ticks: list[int] = []
+    for x in sorted(set(xs)):
+        if not ticks or x / ticks[-1] > 1.15:    # closer ones would print over each other
+            ticks.append(x)
+    ax.set_xticks(ticks, [str(x) for x in ticks])
     ax.minorticks_off()
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("robot episodes trained on (from one human demo)")

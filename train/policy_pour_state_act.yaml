@@ -5,11 +5,12 @@
 # the joints by the controller's lag; a policy that under-predicts the lead moves slower than its
 # data and closes the gripper short of the grasp), while the clock is what the demonstrator's plan
 # is indexed by (eval/README.md, "Learned policies"; train/policy_pour_joints_act.yaml keeps them).
-# Rollouts with one hand yaw (`lfd dataset rollouts ... --hand-yaw +1`): the other yaw is half a
-# wrist turn away, a second mode that ACT would average.  Short chunks, no VAE, no dropout: on
+# Rollouts with one grasp mode (`lfd dataset rollouts ... --hand-yaw +1 --rim-side +1`): the other
+# yaw is half a wrist turn away and the other side of the rim a switch as the containers move, modes
+# that ACT would average (one yaw, either side: 72 % on fresh seeds; one mode: 92 %, eval/README.md).  Short chunks, no VAE, no dropout: on
 # these deterministic rollouts the 30-step chunks, the latent and dropout of ACT's defaults kept
 # the loss at ~0.25.
-#   lfd train policy --dataset outputs/rollouts/pour_clock --config train/policy_pour_state_act.yaml --out outputs/train/pour_state_act
+#   lfd train policy --dataset outputs/rollouts/pour_side --config train/policy_pour_state_act.yaml --out outputs/train/pour_state_side
 type: act
 steps: 6000
 batch_size: 64

@@ -164,9 +164,8 @@ def write_rollouts(job: RolloutJob, out: str | Path, progress: bool = True) -> d
                 ds.add_frame(frame)
             save_episode_quietly(ds)
             cams.append({CAMERAS[job.task]: buf.camera})
-        record.append({"seed": t.seed, "success": t.success, "reason": t.reason, "steps": t.steps,
-                       "grasp": getattr(t.report, "grasp", None), "kept": kept,
-                       "episode_index": ds.meta.total_episodes - 1 if kept else None})
+        record.append({"seed": t.seed, "success": t.success, "reason": t.reason, "steps": t.steps, "grasp":
+                       getattr(t.report, "grasp", None), "kept": kept, "episode_index": ds.meta.total_episodes - 1 if kept else None})
         buf.frames = []
 
     opts = PolicyOptions(datasets=(job.from_dataset,) if job.from_dataset else (), episode=job.episode,

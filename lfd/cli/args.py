@@ -101,10 +101,16 @@ RIM_SIDE_HELP = ("pour planners: keep one side of the rim (+1 or -1) in every sc
                  "IK tracks best per scene.  Like --hand-yaw: one side gives a learned policy one mode to learn")
 
 
-def hand_yaw(text: str) -> int:
-    if text not in ("+1", "1", "-1", "0"):
-        raise argparse.ArgumentTypeError(f"{text!r}: choose +1 or -1 (or 0: either yaw, per scene)")
-    return int(text)
+def _one_of_two(what: str):
+    """+1 or -1 keeps one of the planner's two `what`s in every scene; 0 lets it choose per scene."""
+    def parse(text: str) -> int:
+        if text not in ("+1", "1", "-1", "0"):
+            raise argparse.ArgumentTypeError(f"{text!r}: choose +1 or -1 (or 0: either {what}, per scene)")
+        return int(text)
+    return parse
+
+
+hand_yaw, rim_side = _one_of_two("yaw"), _one_of_two("side")
 
 
 def image_size(text: str) -> tuple[int, int]:

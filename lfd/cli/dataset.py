@@ -18,7 +18,7 @@ from pathlib import Path
 from lfd.datasets.features import VIDEO_CODECS
 from lfd.errors import LfdUserError
 from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, RIM_SIDE_HELP, SEED,
-                          demo_input, hand_yaw, image_size, integer,
+                          demo_input, hand_yaw, image_size, integer, rim_side,
                           out_dir, real, repo_id)
 
 
@@ -117,7 +117,7 @@ def _register_rollouts(s: argparse._SubParsersAction) -> None:
                         "episode began as observation.environment_state")
     r.add_argument("--only-successful", action="store_true", help="keep the successful episodes only")
     r.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
-    r.add_argument("--rim-side", type=hand_yaw, default=0, help=RIM_SIDE_HELP)
+    r.add_argument("--rim-side", type=rim_side, default=0, help=RIM_SIDE_HELP)
     r.add_argument("--max-steps", type=integer(1, 100_000), default=None, help="control steps before a scene is cut")
     r.add_argument("--repo-id", type=repo_id, default="lfd/rollouts", help="dataset name (default lfd/rollouts)")
     r.add_argument("--out", required=True, type=out_dir, help="dataset root to create (new or empty)")

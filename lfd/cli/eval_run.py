@@ -21,7 +21,7 @@ import argparse
 from pathlib import Path
 
 from lfd.cli.args import (HAND_YAW_HELP, MAX_TRIALS, MAX_WORKERS, RIM_SIDE_HELP, SEED,
-                          check_writable, device, hand_yaw, integer,
+                          check_writable, device, hand_yaw, integer, rim_side,
                           out_dir, out_stem)
 
 MAX_EPISODES = MAX_TRIALS
@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1,
                    help="trials in parallel processes (each its own env and policy; default 1)")
     p.add_argument("--hand-yaw", type=hand_yaw, default=0, help=HAND_YAW_HELP)
-    p.add_argument("--rim-side", type=hand_yaw, default=0, help=RIM_SIDE_HELP)
+    p.add_argument("--rim-side", type=rim_side, default=0, help=RIM_SIDE_HELP)
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None, help="control steps before a trial is cut (env default)")
     p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: DIR/<task>_<policy>_<seed>.rrd")
     p.add_argument("--out", type=out_stem, help="results stem: OUT.md, OUT.json (default eval/results/run_<task>_<policy>)")

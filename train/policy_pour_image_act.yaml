@@ -2,7 +2,8 @@
 # `--images --image-size 128x96`) and observation.state (9 joints), no scene state.  ResNet-18
 # from scratch (no ImageNet weights offline), shrunk transformer, chunks as the state recipe.
 # Sized for this 2-core CPU machine (<= 60 CPU-min): about one pass over 80 scenes' frames.
-#   lfd train policy --dataset outputs/rollouts/pour_images --config train/policy_pour_image_act.yaml --out outputs/train/pour_image_act
+# Measured (eval/README.md): 50.9 CPU-min on 76 one-mode rollouts; 0/50 on fresh seeds (not grasped).
+#   lfd train policy --dataset outputs/rollouts/img_s --config train/policy_pour_image_act.yaml --out outputs/train/pour_image_act
 type: act
 steps: 2500
 batch_size: 16

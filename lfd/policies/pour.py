@@ -178,9 +178,8 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
     Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
     wider one is pinched at its rim (one finger inside, one outside) at either side of the pour
     direction `towards` (`sides`: -1 for side-, +1 for side+), each with the hand yaws `yaws` (+1, -1:
-    half a wrist turn apart).  Which
-    of them the Panda can carry through the whole tilt depends on where the pour happens; the
-    evaluation checks each by IK and takes the first reachable.
+    half a wrist turn apart).  Which of them the Panda can carry through the whole tilt depends on
+    where the pour happens; the evaluation checks each by IK and takes the first reachable.
     """
     d = np.array([towards[0], towards[1], 0.0])
     d /= np.linalg.norm(d)

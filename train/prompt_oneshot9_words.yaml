@@ -10,6 +10,8 @@ epochs: 60
 threshold: 0.5               # top probability under it: rejected (no registered object named)
 templates_per_object: 400    # of the 3 608 templates: 3 600 object sentences
 templates_per_distractor: 30 # outlier exposure: ~3 900 sentences of 130 unregistered objects
+catalogue_per_name: 15       # and ~8 000 of ImageNet's and COCO's other object names
+mined_outliers: 300          # and the 300 vocabulary words nearest the names (hard outliers)
 seed: 0
 # Other names and descriptions: the head trains on them as on the names.  Written from what each
 # object is, after eval/prompts/oneshot9_descriptive.yaml (held out) was committed, never copied from it.
@@ -19,35 +21,39 @@ words:
   - name: nut
     aliases: [hex nut, hexagon nut, threaded nut, steel nut]
     descriptions: [hexagonal metal fastener, metal part with a threaded hole that screws onto a bolt,
-                   fastener that tightens onto a bolt, six-sided nut for a bolt, nut you screw onto a bolt by hand]
+                   fastener that tightens onto a bolt, six-sided nut for a bolt, nut you screw onto a bolt by hand,
+                   ring with a thread inside that goes on a bolt, hexagon-shaped fastener with a hole, what a bolt is tightened with at its end]
   - name: pen
     aliases: [ballpoint pen, ballpoint, biro, ink pen, rollerball pen]
-    descriptions: [instrument for writing in ink, thing people write on paper with, writing instrument,
-                   pen for writing notes]
+    descriptions: [thing for writing in ink, thing people write on paper with, writing instrument,
+                   pen for writing notes, something i can take notes with, tool for writing a letter, stick of ink to scribble with]
   - name: eraser
     aliases: [rubber, pencil eraser, india rubber, rubber eraser]
     descriptions: [block that rubs out pencil marks, thing for removing pencil writing,
-                   soft rubber for erasing mistakes]
+                   soft rubber for erasing mistakes, something to erase pencil lines, thing to rub out a mistake in pencil]
   - name: screw
     aliases: [wood screw, machine screw, phillips screw, slotted screw]
     descriptions: [threaded metal pin with a head that is driven into wood, pointed fastener with a spiral thread,
-                   small fastener you turn into a hole, screw for fixing things to a wall]
+                   small fastener you turn into a hole, screw for fixing things to a wall,
+                   fastener that a screwdriver drives into wood, small threaded spike, spiral metal pin you turn in]
   - name: screwdriver
     aliases: [driver, phillips screwdriver, flathead screwdriver, flat screwdriver, turnscrew, screw driver]
     descriptions: [hand tool for driving screws in and out, tool with a handle and a shaft that turns screws,
-                   tool to tighten or loosen a screw, tool you need to screw or unscrew something]
+                   tool to tighten or loosen a screw, tool you need to screw or unscrew something,
+                   something for tightening screws, tool you turn screws with, tool for undoing screws,
+                   what you use to unscrew a screw, tool whose tip fits the head of a screw]
   - name: spoon
     aliases: [teaspoon, tablespoon, soup spoon, dessert spoon]
     descriptions: [utensil for stirring and eating, cutlery with a small bowl at the end,
-                   kitchen utensil for scooping soup or sugar]
+                   kitchen utensil for scooping soup or sugar, something to stir tea with, thing for eating cereal and yogurt]
   - name: glue_stick
     aliases: [glue, pritt stick, gluestick, paper glue, adhesive stick]
-    descriptions: [solid glue in a twist-up tube, stick for gluing paper, something that sticks paper together]
+    descriptions: [solid glue in a twist-up tube, stick for gluing paper, something that sticks paper together, something for sticking paper, thing to glue a photo into an album]
   - name: usb_stick
     aliases: [usb drive, flash drive, thumb drive, memory stick, pen drive, usb key, usb flash drive]
     descriptions: [small storage device that plugs into a computer, stick for carrying files between computers,
-                   portable memory for files]
+                   portable memory for files, something to save my files on, stick you plug into a laptop to copy files]
   - name: lip_corrector
     aliases: [correction pen, correction fluid, tipp-ex, white-out, liquid paper, corrector, correction tape]
     descriptions: [pen of white fluid that covers ink mistakes, thing that paints over writing errors,
-                   white correction liquid for typos]
+                   white correction liquid for typos, something to white out a typo, pen that covers mistakes with white]

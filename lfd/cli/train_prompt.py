@@ -84,6 +84,8 @@ class PromptRecipe:
     templates_per_object: int | None = None
     templates_per_distractor: int | None = None
     outlier_weight: float | None = None
+    catalogue_per_name: int | None = None
+    mined_outliers: int | None = None
     seed: int | None = None
 
 
@@ -153,7 +155,8 @@ def markdown(cfg, m: dict) -> str:
     leaked = "\n".join(f"- {x}" for x in m["accepted_unknown"][:10]) or "- none"
     return f"""Objects: {', '.join(cfg.objects)}.  Head {cfg.encoder} -> {cfg.hidden} -> {len(cfg.objects)} (seed 003 §3.2), trained on
 {t['known']} template sentences of the objects ({t['templates']} templates) and {t['distractor']} of unregistered
-distractor objects (uniform target); {t['seconds']:.0f} s wall-clock on the shared 2-core CPU, encoding included.
+distractor objects (uniform target){_outliers(cfg, t)}; {t['seconds']:.0f} s wall-clock on the shared 2-core CPU,
+encoding included.
 
 Held out: {m['eval_templates']} paraphrase templates not used in training, filled with the {len(cfg.objects)} objects
 ({m['n_known']} prompts) and with {m['unknown_objects']} unregistered objects that are not distractors either
@@ -168,6 +171,15 @@ At the model's threshold {cfg.threshold:g}: accuracy **{m['accuracy']:.4f}** (to
 
 {leaked}
 """ + "".join(commands_markdown(c, t.get("held_out_removed", 0)) for c in m.get("commands", []))
+
+
+def _outliers(cfg, t: dict) -> str:
+    """Where the distractors came from, when more than the hand-written list."""
+    parts = [f"{cfg.catalogue_per_name} sentences per ImageNet/COCO object name"] if cfg.catalogue_per_name else []
+    mined = t.get("mined_outliers", [])
+    if mined:
+        parts.append(f"the {len(mined)} vocabulary words nearest the names ({', '.join(mined[:12])}, ...)")
+    return f", among them {' and '.join(parts)}" if parts else ""
 
 
 def commands_markdown(c: dict, removed: int) -> str:

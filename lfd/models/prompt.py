@@ -28,6 +28,7 @@ import torch
 from torch import nn
 
 from lfd.errors import LfdUserError
+from lfd.models.prompt_outliers import DISTRACTOR_DESCRIPTIONS, catalogue_names, mine_outliers
 
 PREFIXES = ("", "please ", "can you ", "could you please ", "robot, ", "hey robot, ", "now ", "i want you to ",
             "go and ", "would you ")
@@ -91,23 +92,6 @@ def check_prompt(text: str, where: str = "prompt") -> str:
     return clean
 
 
-# Unregistered things described in words (outlier exposure for descriptive commands, as DISTRACTORS
-# are for names).  None of them is an object of eval/prompts/*.yaml's unknown commands.
-DISTRACTOR_DESCRIPTIONS = (
-    "small metal piece for opening a lock", "folding case for money and cards", "device that shows the time",
-    "light that stands on a desk", "wax stick with a wick", "thin pointed steel for sewing",
-    "piece of iron that attracts metal", "coiled wire that bounces back", "toothed wheel of a machine",
-    "small disc sewn onto a shirt", "soft square for washing dishes", "cloth for drying your hands",
-    "bar for washing your hands", "flat dish for food", "deep dish for cereal", "container of water with a cap",
-    "device for making phone calls", "pages bound together to read", "device for doing sums",
-    "thing you wear over your ears to hear music", "cover that keeps off the rain", "lenses you wear to see better",
-    "band worn on a finger", "blade for carving wood", "tool that holds two pieces together while they dry",
-    "length of twisted fibre", "remote control for the television", "torch for seeing in the dark",
-    "stick of chalk for the blackboard", "ink cartridge for a printer", "large external hard disk",
-    "memory card for a camera", "stick of lip balm", "tube of toothpaste", "roll of string",
-    "metal hook for hanging a coat", "brush for sweeping the floor", "pot plant for the windowsill",
-    "toy for a small child", "box of matches",
-)
 DESCRIBED = ("the {x}", "a {x}", "{x}", "i need the {x}", "something that is a {x}")
 
 
@@ -149,6 +133,8 @@ class PromptConfig:
     templates_per_object: int = 0       # 0 = all templates; else a seeded sample
     templates_per_distractor: int = 30  # outlier-exposure sentences per distractor object
     outlier_weight: float = 1.0
+    catalogue_per_name: int = 0         # outlier sentences per ImageNet/COCO object name (0: none)
+    mined_outliers: int = 0             # vocabulary words nearest the names, as more distractors (0: none)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -261,8 +247,10 @@ def _sample(templates: list[str], k: int, rng: np.random.Generator) -> list[str]
     return [templates[i] for i in rng.choice(len(templates), k, replace=False)]
 
 
-def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset()) -> tuple[list[str], np.ndarray]:
-    """Sentences and labels (object index, or -1 for a distractor); none of `exclude` (held-out commands)."""
+def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset(),
+                       mined: tuple[str, ...] = ()) -> tuple[list[str], np.ndarray]:
+    """Sentences and labels (object index, or -1 for a distractor); none of `exclude` (held-out commands).
+    `mined`: more distractor words (`mine_outliers`), trained on as DISTRACTORS are."""
     rng = np.random.default_rng(cfg.seed)
     templates = train_templates()
     texts, labels = [], []
@@ -279,8 +267,13 @@ def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset())
         for d in descriptions:
             add(d, i, cfg.templates_per_description, DESCRIBED)
     registered = {n for names, _ in cfg.phrases() for n in names}
-    for noun in (d for d in DISTRACTORS if d not in registered):
+    for noun in (d for d in (*DISTRACTORS, *mined) if d not in registered):
         add(noun, -1, cfg.templates_per_distractor)
+    if cfg.catalogue_per_name:
+        aliases = [n for names, _ in cfg.phrases() for n in names[1:]]
+        for noun in catalogue_names([phrase(o) for o in cfg.objects], aliases, [*EVAL_UNKNOWN, *registered]):
+            if noun not in DISTRACTORS:
+                add(noun, -1, cfg.catalogue_per_name)
     if cfg.words:                          # descriptive commands: unregistered things described too
         for d in DISTRACTOR_DESCRIPTIONS:
             add(d, -1, cfg.templates_per_distractor, DESCRIBED)
@@ -323,12 +316,14 @@ def train_prompt_classifier(cfg: PromptConfig, progress: bool = True, encoder=No
     from lfd.models.text_encoders import load_text_encoder
 
     enc = encoder or load_text_encoder(cfg.encoder, cfg.encoder_weights)
-    texts, labels = training_sentences(cfg, exclude)
+    mined = mine_outliers(enc, [n for names, _ in cfg.phrases() for n in names],
+                          [d for _, ds in cfg.phrases() for d in ds], list(EVAL_UNKNOWN), cfg.mined_outliers)
+    texts, labels = training_sentences(cfg, exclude, mined)
     x = enc.encode(texts)                                                              # (N, d)
     head, history = fit_head(x, torch.from_numpy(labels), cfg, progress)
     stats = {"sentences": len(texts), "known": int((labels >= 0).sum()), "distractor": int((labels < 0).sum()),
-             "held_out_removed": len(training_sentences(cfg)[0]) - len(texts) if exclude else 0,
-             "templates": len(train_templates()), "final_loss": history[-1]}
+             "held_out_removed": len(training_sentences(cfg, mined=mined)[0]) - len(texts) if exclude else 0,
+             "templates": len(train_templates()), "final_loss": history[-1], "mined_outliers": list(mined)}
     return PromptClassifier(enc, head, cfg), stats
 
 

@@ -16,7 +16,10 @@ seed: 0
 # Other names and descriptions: the head trains on them as on the names.  Written from what each
 # object is, after eval/prompts/oneshot9_descriptive.yaml (held out) was committed, never copied from it.
 templates_per_description: 60
-commands: [eval/prompts/oneshot9_descriptive.yaml, eval/prompts/oneshot9_descriptive_dev.yaml]
+# The first file is held out and used once, for the reported numbers (its header); the other two
+# are development sets whose errors were read while the words and outliers were written.
+commands: [eval/prompts/oneshot9_descriptive_fresh.yaml, eval/prompts/oneshot9_descriptive.yaml,
+           eval/prompts/oneshot9_descriptive_dev.yaml]
 words:
   - name: nut
     aliases: [hex nut, hexagon nut, threaded nut, steel nut]

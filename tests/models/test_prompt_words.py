@@ -11,7 +11,7 @@ from lfd.models import prompt as P
 from lfd.models.prompt_commands import evaluate_commands, load_commands, training_overlap
 
 REPO = Path(__file__).resolve().parents[2]
-HELD_OUT = REPO / "eval" / "prompts" / "oneshot9_descriptive.yaml"
+HELD_OUT = [REPO / "eval" / "prompts" / f"oneshot9_descriptive{s}.yaml" for s in ("", "_fresh")]
 WORDS = (P.ObjectWords("screwdriver", ("driver",), ("hand tool for driving screws",)),
          P.ObjectWords("pen", ("biro",)))
 
@@ -45,8 +45,9 @@ def load_commands_from_text(text: str, tmp=Path("/tmp")):
     return load_commands(f.name)
 
 
-def test_the_held_out_file_has_ten_commands_per_object():
-    cmds = load_commands(HELD_OUT)
+@pytest.mark.parametrize("path", HELD_OUT, ids=lambda p: p.stem)
+def test_the_held_out_file_has_ten_commands_per_object(path):
+    cmds = load_commands(path)
     per = {}
     for _, o in cmds.known:
         per[o] = per.get(o, 0) + 1

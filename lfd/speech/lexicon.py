@@ -56,8 +56,8 @@ def pronounce(word: str, d: dict[str, str] | None = None) -> str | None:
             for s in (stem, stem + "e"):
                 if s in d:
                     return f"{d[s]} {phones}"
-    for i in range(len(word) - 2, 1, -1):                  # the longest known first word
-        if word[:i] in d and word[i:] in d:
+    for i in range(2, len(word) - 1):                      # the longest known second word: the head of
+        if word[:i] in d and word[i:] in d:                # an English compound (glue|stick, not glues|tick)
             return f"{d[word[:i]]} {d[word[i:]]}"
     if len(word) <= 4 and not re.search(r"[aeiouy]", word):
         return " ".join(LETTERS[c] for c in word)

@@ -19,7 +19,8 @@ needs_espeak = pytest.mark.skipif(shutil.which("espeak-ng") is None, reason="esp
 
 def test_missing_words_get_derived_pronunciations():
     assert lexicon.pronounce("corrector") == lexicon.dictionary()["correct"] + " ER"
-    assert lexicon.pronounce("gluestick") == "G L UW Z T IH K"                # glues + tick: two dictionary words
+    assert lexicon.pronounce("gluestick") == "G L UW S T IH K"                # glue + stick, not glues + tick
+    assert lexicon.pronounce("turnscrew") == "T ER N S K R UW"                # turn + screw, not turns + crew
     assert lexicon.pronounce("tipp-ex") == "T IH P EH K S"
     assert lexicon.pronounce("xkcd") == "EH K S K EY S IY D IY"               # spelled: no vowel
     with pytest.raises(LfdUserError, match=r"no pronunciation for \['qzqzqzq'\]"):

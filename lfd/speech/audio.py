@@ -71,3 +71,20 @@ def heard(x: np.ndarray, min_db: float = -50.0, min_range_db: float = 6.0) -> bo
     e = frame_db(x)
     loud, quiet = np.percentile(e, 95), np.percentile(e, 10)
     return bool(loud > min_db and loud - quiet > min_range_db)
+
+
+def denoise(x: np.ndarray, alpha: float = 2.0, floor: float = 0.05, quiet: float = 0.1) -> np.ndarray:
+    """Spectral subtraction (Berouti et al. 1979): the noise power spectrum is the mean over the
+    `quiet` fraction of 32 ms frames with the least energy; `alpha` times it is taken off each frame's
+    power, at least `floor` of the frame's own power kept.  int16 in, int16 out, same length."""
+    from scipy.signal import istft, stft
+
+    if len(x) < 2048:
+        return x
+    _, _, z = stft(x.astype(np.float64), RATE, nperseg=512)
+    power = np.abs(z) ** 2                                                   # (freq, frames)
+    k = max(1, int(quiet * power.shape[1]))
+    noise = power[:, np.argsort(power.sum(0))[:k]].mean(1, keepdims=True)
+    gain = np.sqrt(np.maximum(1 - alpha * noise / np.maximum(power, 1e-12), floor))
+    _, y = istft(z * gain, RATE, nperseg=512)
+    return np.clip(np.round(y[:len(x)]), -32768, 32767).astype(np.int16)

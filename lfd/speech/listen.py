@@ -5,9 +5,10 @@
     t.text            # 'please hand me the glue stick'; None when nothing in the grammar was said
     t.reason          # 'heard', 'no speech' (silence, a flat hiss) or 'not a command' (off the grammar)
 
-The audio is resampled to 16 kHz, framed by half a second of silence on both sides (the decoder's
-cepstral mean needs some non-speech to settle on before the first word: without it the short clip
-of a command is often not decoded at all) and dithered with faint noise (synthetic or gated audio
+The audio is resampled to 16 kHz, its stationary noise taken off by spectral subtraction, framed
+by half a second of silence on both sides (the decoder's cepstral mean needs some non-speech to
+settle on before the first word: without it the short clip of a command is often not decoded at
+all) and dithered with faint noise (synthetic or gated audio
 has frames of exact digital silence, which the features handle badly).
 """
 
@@ -20,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd.speech.audio import RATE, heard, read_wav
+from lfd.speech.audio import RATE, denoise, heard, read_wav
 from lfd.speech.grammar import command_grammar
 
 PAD_S = 0.5
@@ -36,15 +37,17 @@ class Transcript:
 
 
 class Listener:
-    """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected)."""
+    """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected); `clean`:
+    spectral subtraction of stationary noise first (audio.denoise)."""
 
-    def __init__(self, objects: list[str], others: list[str] = ()) -> None:
+    def __init__(self, objects: list[str], others: list[str] = (), clean: bool = True) -> None:
         from pocketsphinx import Decoder
 
         from lfd.speech.lexicon import lexicon
 
         self.grammar, words = command_grammar(list(objects), list(others))
         self.derived = lexicon(words)
+        self.clean = clean
         self._dec = Decoder(logfn=os.devnull)
         for w, phones in self.derived.items():
             self._dec.add_word(w, phones, False)
@@ -56,6 +59,8 @@ class Listener:
         seconds = len(x) / RATE
         if not heard(x):
             return Transcript(None, "no speech", seconds, 0.0)
+        if self.clean:
+            x = denoise(x)
         rng = np.random.default_rng(0)
         pad = np.zeros(int(PAD_S * RATE))
         y = np.concatenate([pad, x.astype(np.float64), pad])

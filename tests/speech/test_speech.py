@@ -27,6 +27,20 @@ def test_missing_words_get_derived_pronunciations():
         lexicon.lexicon({"pen", "qzqzqzq"})
 
 
+def test_spectral_subtraction_takes_off_stationary_noise_and_keeps_the_tone():
+    from lfd.speech.audio import RATE, denoise
+
+    rng = np.random.default_rng(0)
+    t = np.arange(2 * RATE) / RATE
+    tone = np.where((t > 0.5) & (t < 1.5), 3000 * np.sin(2 * np.pi * 440 * t), 0.0)
+    noise = rng.normal(0, 600, len(t))
+    y = denoise(np.round(tone + noise).astype(np.int16)).astype(np.float64)
+    assert len(y) == len(t)
+    quiet, loud = (t < 0.4) | (t > 1.6), (t > 0.6) & (t < 1.4)
+    assert np.std(y[quiet]) < 0.6 * np.std(noise[quiet])                      # the noise alone: down 4.4 dB+
+    assert abs(np.std(y[loud]) / np.std(tone[loud]) - 1) < 0.15               # the tone: kept
+
+
 def test_the_grammar_has_the_templates_and_every_name():
     text, words = command_grammar(["glue stick", "usb stick"], ["hammer"])
     assert "public <command> = [<prefix>] [<verb>] [<det>] <object> [<suffix>];" in text

@@ -14,7 +14,9 @@ catalogue_per_name: 15       # and ~8 000 of ImageNet's and COCO's other object 
 mined_outliers: 300          # and the 300 vocabulary words nearest the names (hard outliers)
 seed: 0
 # Other names and descriptions: the head trains on them as on the names.  Written from what each
-# object is, after eval/prompts/oneshot9_descriptive.yaml (held out) was committed, never copied from it.
+# object is, after eval/prompts/oneshot9_descriptive.yaml was committed, never copied from it; the
+# last ones of each object on 2026-12-22 after the development files' errors had been read, before
+# oneshot9_descriptive_fresh.yaml was first evaluated.
 templates_per_description: 60
 # The first file is held out and used once, for the reported numbers (its header); the other two
 # are development sets whose errors were read while the words and outliers were written.

@@ -17,9 +17,12 @@ from __future__ import annotations
 
 import re
 
-# Written from what each thing is (office, workshop, kitchen, bathroom, everyday), after the
-# descriptive command files were committed, never copied from them.  Several are near misses of
-# the registered one-shot objects by function (other fasteners, other writing and storage things).
+# Written from what each thing is (office, workshop, kitchen, bathroom, everyday).  The first 40
+# before any descriptive command file; the rest on 2026-12-22 after the development files'
+# (oneshot9_descriptive.yaml, _dev) errors had been read, so some are things of their unknown
+# commands; none is copied from oneshot9_descriptive_fresh.yaml, which was not read until the end.
+# Several are near misses of the registered one-shot objects by function (other fasteners, other
+# writing and storage things).
 DISTRACTOR_DESCRIPTIONS = (
     "small metal piece for opening a lock", "folding case for money and cards", "device that shows the time",
     "light that stands on a desk", "wax stick with a wick", "thin pointed steel for sewing",
@@ -123,7 +126,8 @@ def mine_outliers(encoder, names: list[str], descriptions: list[str], banned: li
         return ()
     stop = {t for n in [*names, *banned] for t in re.findall(r"[a-z]+", n.lower()) if len(t) >= 3}
     described = {t for d in descriptions for t in re.findall(r"[a-z]+", d.lower()) if len(t) >= 4}
-    pool = [w for w in (vocabulary() if pool is None else pool) if w not in described and not any(s in w or w in s for s in stop)]
+    pool = [w for w in (vocabulary() if pool is None else pool)
+            if w not in described and not any(s in w or w in s for s in stop)]
     e = encoder.encode([f"the {w}" for w in pool])
     o = encoder.encode([f"the {n}" for n in names])
     sim = (e / e.norm(dim=-1, keepdim=True)) @ (o / o.norm(dim=-1, keepdim=True)).T      # (words, names)

@@ -8,8 +8,8 @@
 The audio is resampled to 16 kHz, its stationary noise taken off by spectral subtraction, framed
 by half a second of silence on both sides (the decoder's cepstral mean needs some non-speech to
 settle on before the first word: without it the short clip of a command is often not decoded at
-all) and dithered with faint noise (synthetic or gated audio
-has frames of exact digital silence, which the features handle badly).
+all) and dithered with faint noise (synthetic or gated audio has frames of exact digital silence,
+which the features handle badly).
 """
 
 from __future__ import annotations

@@ -14,3 +14,11 @@ def one_torch_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(before)
+
+
+@pytest.fixture(scope="session")
+def minilm():
+    """The MiniLM sentence encoder, loaded once for every prompt test (it is frozen: no test changes it)."""
+    from lfd.models.text_encoders import load_text_encoder
+
+    return load_text_encoder("minilm")

@@ -15,13 +15,6 @@ OBJECTS = ("pen", "spoon", "glue_stick")
 
 
 @pytest.fixture(scope="module")
-def minilm():
-    from lfd.models.text_encoders import load_text_encoder
-
-    return load_text_encoder("minilm")
-
-
-@pytest.fixture(scope="module")
 def small_classifier(minilm):
     """A reduced recipe of the real training (~1 300 sentences to encode instead of ~7 500)."""
     cfg = P.PromptConfig(objects=OBJECTS, templates_per_object=80, templates_per_distractor=8, epochs=80, seed=0)

@@ -3,8 +3,6 @@ registered object or an evaluation unknown."""
 
 from __future__ import annotations
 
-import pytest
-
 from lfd.models import prompt as P
 from lfd.models.prompt_outliers import catalogue_names, mine_outliers, vocabulary
 
@@ -32,10 +30,3 @@ def test_mined_words_are_trained_as_distractors():
     texts, labels = P.training_sentences(cfg, mined=("volcano",))
     assert sum("volcano" in t for t, y in zip(texts, labels) if y == -1) == 2
     assert not any("volcano" in t for t, y in zip(texts, labels) if y >= 0)
-
-
-@pytest.fixture(scope="module")
-def minilm():
-    from lfd.models.text_encoders import load_text_encoder
-
-    return load_text_encoder("minilm")

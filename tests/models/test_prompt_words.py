@@ -72,20 +72,13 @@ def test_bad_command_files_are_one_line_errors(text, tmp_path):
         load_commands_from_text(text, tmp_path)
 
 
-def test_a_description_reaches_its_object_and_not_its_near_miss(minilm_small):
+def test_a_description_reaches_its_object_and_not_its_near_miss(minilm):
     """'a tool for driving screws' is the screwdriver, never the screw (trained on a description
     worded differently)."""
     cfg = P.PromptConfig(objects=("pen", "screw", "screwdriver"), words=WORDS, templates_per_object=30,
                          templates_per_description=30, templates_per_distractor=3, epochs=60)
-    clf, _ = P.train_prompt_classifier(cfg, progress=False, encoder=minilm_small)
+    clf, _ = P.train_prompt_classifier(cfg, progress=False, encoder=minilm)
     cmds = load_commands_from_text("known:\n  screwdriver: [i need the tool that drives screws]\n"
                                    "  pen: [pass me the biro please]\nunknown: []\n")
     m = evaluate_commands(clf, cmds)
     assert m["accuracy"] == 1.0, m["errors"]
-
-
-@pytest.fixture(scope="module")
-def minilm_small():
-    from lfd.models.text_encoders import load_text_encoder
-
-    return load_text_encoder("minilm")

@@ -269,9 +269,8 @@ def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset(),
     registered = {n for names, _ in cfg.phrases() for n in names}
     for noun in (d for d in (*DISTRACTORS, *mined) if d not in registered):
         add(noun, -1, cfg.templates_per_distractor)
-    if cfg.catalogue_per_name:
-        aliases = [n for names, _ in cfg.phrases() for n in names[1:]]
-        for noun in catalogue_names([phrase(o) for o in cfg.objects], aliases, [*EVAL_UNKNOWN, *registered]):
+    if cfg.catalogue_per_name:             # no name sharing a word with a registered name or alias
+        for noun in catalogue_names(sorted(registered), banned=EVAL_UNKNOWN):
             if noun not in DISTRACTORS:
                 add(noun, -1, cfg.catalogue_per_name)
     if cfg.words:                          # descriptive commands: unregistered things described too

@@ -4,7 +4,8 @@ names (ImageNet's and COCO's categories, as torchvision ships them) and things d
 The head learns to spread its probability over the objects (and so to reject) on these, as it does on
 DISTRACTORS.  Names that could mean a registered object are left out: any name sharing a word with a
 registered name or with a one-word alias, or equal to an alias ("ballpoint", "wooden spoon" and
-"fountain pen" are not outliers of a model that knows the pen and the spoon).  Nothing of
+"fountain pen" are not outliers of a model that knows the pen and the spoon); the prompt classifier
+passes its aliases as registered names, so no catalogue name shares a word with any of them.  Nothing of
 EVAL_UNKNOWN (the unknown objects the paraphrase evaluation tests rejection on) is ever an outlier.
 
     >>> from lfd.models.prompt_outliers import catalogue_names
@@ -124,8 +125,8 @@ def mine_outliers(encoder, names: list[str], descriptions: list[str], banned: li
     `pool`: the candidate words (default: `vocabulary()`)."""
     if k <= 0:
         return ()
-    stop = {t for n in [*names, *banned] for t in re.findall(r"[a-z]+", n.lower()) if len(t) >= 3}
-    described = {t for d in descriptions for t in re.findall(r"[a-z]+", d.lower()) if len(t) >= 4}
+    stop = {t for n in [*names, *banned] for t in _words(n) if len(t) >= 3}
+    described = {t for d in descriptions for t in _words(d) if len(t) >= 4}
     pool = [w for w in (vocabulary() if pool is None else pool)
             if w not in described and not any(s in w or w in s for s in stop)]
     e = encoder.encode([f"the {w}" for w in pool])

@@ -115,7 +115,8 @@ class MobileFSMPolicy:
     # --- the protocol ---------------------------------------------------------------------------
     def reset(self, obs: dict, task: str) -> None:
         cls = target_class(task)
-        self.fsm = MobileFSM(cls, replace(self.base_cfg, grasp_depth=grasp_depth(cls, self.robot)))
+        self.fsm = MobileFSM(cls, replace(self.base_cfg, grasp_depth=grasp_depth(cls, self.robot),
+                                          camera_ahead=self.robot.camera_pos[0]))
         cam = obs[S.CAMERA][CAMERA]
         self.K, self.base_from_camera = np.asarray(cam["K"], float), np.asarray(cam["base_from_camera"], float)
         self.up = self.base_from_camera[2, :3].copy()
@@ -125,14 +126,28 @@ class MobileFSMPolicy:
         self._arm_running = False
         self._last_box = None
         self._k, self._seen = 0, None                  # env steps so far; the last frame's percept
+        self.odom = (0.0, 0.0, 0.0)                    # the base's pose from its wheel encoders since reset
         self._report = MobileReport(block_class=cls)
 
     def act(self, obs: dict) -> np.ndarray | None:
         """The next action; `_k` counts the env's steps, so frames are new when it is a multiple of
         camera_every (the env renders at reset and after every camera_every-th step)."""
+        self._odometry(obs)
         action = self._act(obs)
         self._k += 1
         return action
+
+    def _odometry(self, obs: dict) -> None:
+        """Dead reckoning over the last control step from the measured wheel speeds (agent_pos's
+        last two: left, right rad/s), as the robot's own encoders give it."""
+        if self._k == 0:
+            return
+        wl, wr = (float(v) for v in np.asarray(obs[S.AGENT_POS], float)[-2:])
+        r, track = self.robot.wheel_radius, self.robot.track
+        v, omega = r * (wl + wr) / 2, r * (wr - wl) / track
+        x, y, yaw = self.odom
+        mid = yaw + omega * CONTROL_DT / 2
+        self.odom = (x + v * CONTROL_DT * math.cos(mid), y + v * CONTROL_DT * math.sin(mid), yaw + omega * CONTROL_DT)
 
     def _act(self, obs: dict) -> np.ndarray | None:
         if self.plan:
@@ -166,7 +181,7 @@ class MobileFSMPolicy:
         arm_done, self._arm_running = self._arm_running, False
         state = self.fsm.state
         if self._seen is not None and self._k % self.camera_every and self._seen[0] is state:   # no new frame
-            return replace(self._seen[1], arm_done=arm_done)
+            return replace(self._seen[1], arm_done=arm_done, odom=self.odom)
         rgb = obs[S.PIXELS][CAMERA]
         depth = self._depth(obs)
         tags = tags_seen(rgb, self.K, self.up) if state in (State.NAV_REPOSITORY, State.NAV_DEPOSITION) else {}
@@ -174,7 +189,7 @@ class MobileFSMPolicy:
         self._report.tag_frames += bool(tags)
         self._report.block_frames += any(b.cls == self.fsm.block_class for b in blocks)
         p = Percept(tags=tags, blocks=blocks, wall_ahead=wall_ahead(depth, self.K, self.up),
-                    image_width=rgb.shape[1], arm_done=arm_done)
+                    image_width=rgb.shape[1], arm_done=arm_done, odom=self.odom)
         self._seen = (state, p)
         return p
 

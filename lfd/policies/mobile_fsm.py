@@ -21,7 +21,10 @@ Driving at a tag (Figure 4.3(a)) the robot aims at a point out along the tag's n
 distance left in front of it (at most `approach_lead`; at most `aim_off_max` from the tag, which
 stays in view), so it arrives facing the tag squarely along the strip kept clear of blocks
 instead of on whatever line it started (the seed's failure mode 1); a tag seen without its pose
-gives the seed's plain bearing.
+gives the seed's plain bearing.  Far out and off that line, the robot first drives to the
+repository's aisle mouth on the tag's normal by wheel odometry (`Percept.odom`), turns back to the
+tag and then approaches it (`_via_aisle`): coming at the tag from the side sweeps the blocks that
+lie either side of its strip.
 
 Eq. 4.1: omega = (213 - centroid_x) / 45 rad/s on 416 px images, clamped to +-0.05 rad/s.  Here
 213, the seed's "midpoint", is the optical centre of the calibrated camera ((416 - 1) / 2 = 207.5
@@ -74,6 +77,7 @@ class Percept:
     wall_ahead: float | None = None      # metres to the nearest wall straight ahead (depth), None: unknown
     image_width: int = 416
     arm_done: bool = False               # the arm finished its last sequence
+    odom: tuple[float, float, float] | None = None   # the base's (x, y, yaw) from its wheel encoders (any fixed frame)
 
 
 @dataclass(frozen=True)
@@ -106,6 +110,15 @@ class FSMConfig:
     back_off_s: float = 1.5
     back_off_v: float = -0.1
     survey_back_s: float = 3.0           # at the repository's tag: reverse this long (0.3 m) before the search
+    repository_aisle: float = 0.7        # line up this far out along the repository tag's normal first (0: off) ...
+    aisle_offset: float = 0.08           # ... when the base is farther than this off that line (m)
+    aisle_tol: float = 0.05              # the aisle point reached (m)
+    face_tol: float = 0.08               # then turned to the tag's remembered place within this (rad)
+    camera_ahead: float = 0.115          # the camera's optical centre ahead of the odometry's origin (the axle), m
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 class MobileFSM:
@@ -116,6 +129,7 @@ class MobileFSM:
         self._arm_started = False
         self._dt, self._unseen_s, self._last, self._side = 0.1, float("inf"), Command(), 1.0
         self._last_forward: float | None = None      # the target tag's distance when last seen
+        self._aisle: tuple | None = None             # (phase, aisle point, tag place) in the odometry frame
         self.transitions: list[tuple[State, Recovery]] = [(self.state, self.recovery)]
 
     def _set(self, state: State | None = None, recovery: Recovery | None = None) -> None:
@@ -145,6 +159,8 @@ class MobileFSM:
             return Command(v=self.cfg.back_off_v)
         if self.state is State.NAV_BLOCK:
             return self._to_block(p)
+        if self.state is State.NAV_REPOSITORY and (cmd := self._via_aisle(p)) is not None:
+            return cmd
         tag = self.cfg.repository_tag if self.state is State.NAV_REPOSITORY else self.cfg.deposition_tag
         stop = self.cfg.repository_stop if self.state is State.NAV_REPOSITORY else self.cfg.deposition_stop
         return self._to_tag(p.tags.get(tag), stop)
@@ -196,6 +212,45 @@ class MobileFSM:
         v = max(self.cfg.v_min, min(self.cfg.v_max, tag.forward - stop)) if abs(bearing) < 0.35 else 0.0
         self._last_forward = tag.forward
         return self._seen(Command(v=v, omega=omega))
+
+    def _via_aisle(self, p: Percept) -> Command | None:
+        """The repository's blocks lie either side of the strip in front of its tag: a robot that
+        comes at the tag from the side sweeps them.  Seen from farther than `repository_aisle` out
+        and more than `aisle_offset` off the tag's normal, the robot first drives to the aisle's
+        mouth on that normal by odometry (the tag may leave the view; each new sighting moves the
+        point), turns to where the tag was, then approaches it as usual.  None: the usual approach."""
+        c = self.cfg
+        if not c.repository_aisle or p.odom is None:
+            return None
+        x, y, yaw = p.odom
+        seen = p.tags.get(c.repository_tag)
+        phase = None if self._aisle is None else self._aisle[0]
+        if seen is not None and seen.normal is not None and phase != "done":
+            cam = (x + math.cos(yaw) * (c.camera_ahead + seen.forward) + math.sin(yaw) * seen.lateral,
+                   y + math.sin(yaw) * (c.camera_ahead + seen.forward) - math.cos(yaw) * seen.lateral)
+            n = (math.cos(yaw) * seen.normal[1] + math.sin(yaw) * seen.normal[0],
+                 math.sin(yaw) * seen.normal[1] - math.cos(yaw) * seen.normal[0])    # the tag's normal, odometry frame
+            rel = (x - cam[0], y - cam[1])
+            along, off = rel[0] * n[0] + rel[1] * n[1], rel[0] * n[1] - rel[1] * n[0]
+            if phase is None:
+                phase = "aisle" if along > c.repository_aisle + 0.15 and abs(off) > c.aisle_offset else "done"
+            self._aisle = (phase, (cam[0] + c.repository_aisle * n[0], cam[1] + c.repository_aisle * n[1]), cam)
+        if phase not in ("aisle", "face"):
+            return None
+        _, goal, tag_at = self._aisle
+        if phase == "aisle":
+            dx, dy = goal[0] - x, goal[1] - y
+            if math.hypot(dx, dy) > c.aisle_tol:
+                bearing = _wrap(math.atan2(dy, dx) - yaw)
+                omega = max(-c.omega_max, min(c.omega_max, c.k_heading * bearing))
+                v = max(c.v_min, min(c.v_max, math.hypot(dx, dy))) if abs(bearing) < 0.35 else 0.0
+                return self._seen(Command(v=v, omega=omega))
+            self._aisle = ("face", goal, tag_at)
+        bearing = _wrap(math.atan2(tag_at[1] - y, tag_at[0] - x) - yaw)
+        if abs(bearing) > c.face_tol:
+            return self._seen(Command(omega=math.copysign(c.rotate_omega, bearing)))
+        self._aisle = ("done", goal, tag_at)
+        return None
 
     def _block(self, p: Percept) -> BlockSeen | None:
         mine = [b for b in p.blocks if b.cls == self.block_class]

@@ -17,7 +17,10 @@ and a parallel gripper (our fingers open to 7 cm, enough for the blocks' 5 cm).
 Frames: the base's x forward, z up, its origin on the floor below the wheel axle's centre.  The
 camera is an OpenCV camera (x right, y down, z forward) pitched down by `camera_pitch_deg`.
 Actuators: wheel velocity servos (rad/s), arm joint position servos (rad), the gripper's finger
-position (m, each finger from the centre line).
+position (m, each finger from the centre line).  The arm's servos are stiff as the Dynamixels'
+position loop is (kp 40 N m/rad within their 4 N m): the arm reaching out for a block sags
+under its own weight by about 0.01 rad (at kp 12 it sagged 0.03 rad and the fingers closed
+1 cm short of a block's centre and 1 cm low, on its edge, and it slipped out).
 """
 
 from __future__ import annotations
@@ -149,7 +152,7 @@ def robot_actuators(c: MobileRobotConfig = ROBOT) -> str:
     p = PREFIX
     wheels = "".join(f'<velocity name="{p}{w}" joint="{p}{w}" kv="0.6" ctrlrange="{-c.wheel_max} {c.wheel_max}" '
                      f'forcerange="-1.5 1.5"/>' for w in WHEELS)
-    arm = "".join(f'<position name="{p}{j}" joint="{p}{j}" kp="12" kv="0.6" forcerange="-4 4"/>' for j in ARM_JOINTS)
+    arm = "".join(f'<position name="{p}{j}" joint="{p}{j}" kp="40" kv="1.5" forcerange="-4 4"/>' for j in ARM_JOINTS)
     grip = "".join(f'<position name="{p}finger_{s}" joint="{p}finger_{s}" kp="400" kv="4" ctrlrange="0 {c.finger_open}" '
                    f'forcerange="{-c.grip_force} {c.grip_force}"/>' for s in ("left", "right"))
     return wheels + arm + grip

@@ -41,6 +41,30 @@ def test_a_tag_seen_off_its_normal_is_approached_along_the_normal():
     assert plain.omega == 0 and 0 < turned.omega <= fsm.cfg.k_heading * fsm.cfg.aim_off_max + 1e-9
 
 
+def test_far_off_the_repository_tags_normal_it_lines_up_at_the_aisle_by_odometry_first():
+    """The same tag with the base's odometry: it drives to the aisle's mouth 0.7 m out on the
+    normal (ahead and to the left), even with the tag out of view, then turns back to where the
+    tag was (right), then approaches as before; on the normal's line it goes straight in."""
+    fsm = MobileFSM("red_cube")
+    n = (-math.sin(math.radians(40)), -math.cos(math.radians(40)))
+    tag = TagSeen(2.0, 0.0, normal=n)
+    cmd = fsm.step(Percept(tags={0: tag}, odom=(0.0, 0.0, 0.0)), DT)
+    assert cmd.v > 0 and cmd.omega > 0
+    aisle = (2.0 + fsm.cfg.camera_ahead + 0.7 * n[1], -0.7 * n[0])       # the normal in the odometry frame: (forward, -right)
+    assert fsm.step(Percept(odom=(0.5 * aisle[0], 0.5 * aisle[1], 0.3)), DT).v > 0   # tag out of view: still going
+    assert fsm.recovery is Recovery.NONE
+    turn = fsm.step(Percept(odom=(*aisle, 0.0)), DT)
+    assert turn.v == 0 and turn.omega < 0
+    facing = math.atan2(-aisle[1], 2.0 + fsm.cfg.camera_ahead - aisle[0])
+    seen = TagSeen(math.hypot(aisle[1], 2.0 + fsm.cfg.camera_ahead - aisle[0]), 0.0, normal=(0.0, -1.0))
+    cmd = fsm.step(Percept(tags={0: seen}, odom=(*aisle, facing)), DT)
+    assert cmd == MobileFSM("red_cube").step(Percept(tags={0: seen}), DT) and cmd.v > 0
+    straight = MobileFSM("red_cube")
+    on_line = TagSeen(2.0, 0.0, normal=(0.0, -1.0))
+    assert straight.step(Percept(tags={0: on_line}, odom=(0.0, 0.0, 0.0)), DT) == \
+        MobileFSM("red_cube").step(Percept(tags={0: on_line}), DT)
+
+
 def test_a_lost_tag_rotates_until_it_is_back():
     fsm = MobileFSM("red_cube")
     cmd = fsm.step(Percept(), DT)

@@ -17,10 +17,10 @@ width: 12
 levels: 4
 scale: 0.5
 crop: 128
-steps: 4500
+steps: 4000
 batch: 8
 lr: 0.002
 object_weight: 4.0
 seed: 0
 threads: 2
-cpu_budget_min: 75
+cpu_budget_min: 50

@@ -13,8 +13,7 @@ learns is where things stand up from it (blocks, walls) and how far they are, fr
 the floor.  Input and output are at half the camera's resolution (`scale`); `predict` resizes back.
 
 Training (`train_depth`) is a plain L1 loss on log depth, pixels that stand up from the floor
-weighted more, on random crops (the network is fully convolutional; `crop_origin` covers the
-image's edges too) with horizontal flips.
+weighted more, on random crops (the network is fully convolutional) with horizontal flips.
 lfd.eval.depth_accuracy scores held-out views the way the controller reads depth.
 Units: metres; images RGB uint8.
 """
@@ -202,14 +201,6 @@ def load_views(roots, split: str) -> tuple[list[tuple[Path, str]], np.ndarray, n
     return views, rgb, np.minimum(np.where(depth > 0, depth, FAR), FAR).astype(np.float32)
 
 
-def crop_origin(rng: np.random.Generator, size: int, crop: int) -> int:
-    """Where a `crop`-long window starts on a `size`-long side: a random pixel put at a random place
-    in the window, the window then kept inside.  Every pixel is covered at least crop/size/2 of the
-    time (a uniform origin covers the first and last rows 1/(size-crop+1) of the time, and the
-    bottom rows are where the head camera sees the block it is about to pick)."""
-    return int(np.clip(int(rng.integers(size)) - int(rng.integers(crop)), 0, size - crop))
-
-
 def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.ndarray,
                 progress: bool = True) -> tuple[MonoDepth, dict]:
     """Train on the folders' train splits; returns the model and its training record (loss history, CPU time)."""
@@ -240,7 +231,7 @@ def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.nda
         idx = torch.from_numpy(rng.choice(len(X), cfg.batch, replace=len(X) < cfg.batch))
         x, y, wt = X[idx], Y[idx], W[idx]
         if 0 < cfg.crop < min(hw):                  # fully convolutional, and the prior channel says where a pixel is
-            r, c = crop_origin(rng, hw[0], cfg.crop), crop_origin(rng, hw[1], cfg.crop)
+            r, c = int(rng.integers(hw[0] - cfg.crop + 1)), int(rng.integers(hw[1] - cfg.crop + 1))
             x, y, wt = (t[..., r:r + cfg.crop, c:c + cfg.crop] for t in (x, y, wt))
         if rng.random() < 0.5:                      # the camera is centred: a mirrored view is a view
             x, y, wt = x.flip(-1), y.flip(-1), wt.flip(-1)
@@ -262,5 +253,5 @@ def train_depth(roots, cfg: DepthConfig, K: np.ndarray, base_from_camera: np.nda
     return MonoDepth(net, cfg), record
 
 
-__all__ = ["DepthConfig", "MonoDepth", "crop_origin", "floor_prior", "load_depth_model", "load_views", "save_depth_model",
+__all__ = ["DepthConfig", "MonoDepth", "floor_prior", "load_depth_model", "load_views", "save_depth_model",
            "scaled_K", "train_depth"]

@@ -14,7 +14,10 @@ the monocular network of `lfd train depth` (`depth="mono"`: lfd.models.depth, `p
 base_from_camera) -> depth`, the embedded EMBEDDED_DEPTH by default): the only difference between
 the seed's two simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
 with the block at a fixed reach straight ahead; the waist stays at 0); "closed" aims the waist and
-the reach at the block's 3D position back-projected from its depth when the base stops.
+the reach at the block's 3D position back-projected from its depth when the base stops; with
+`depth="mono"` the block's centre comes from where its box's bottom meets the floor (the
+calibrated camera's ray, lfd.policies.mobile_percepts.block_centre_on_floor) when that is in view,
+because the network's depth on a block's face at grasp range runs 2.5-3 cm short (cubes, dev seeds).
 
 `report()`: the FSM's transitions and final state, the percepts' counts and where the arm aimed,
 from which lfd.eval.mobile names the seed's failure mode of a trial that went wrong.  Units: metres, seconds, radians.
@@ -213,12 +216,18 @@ class MobileFSMPolicy:
     # --- the arm --------------------------------------------------------------------------------
     def _block_in_base(self) -> np.ndarray | None:
         """The requested block's centre in the base frame from the depth in its last box (closed loop)."""
-        from lfd.policies.mobile_percepts import block_centre
+        from lfd.policies.mobile_percepts import block_centre, block_centre_on_floor
 
         if self._last_box is None:
             return None
         box, depth = self._last_box
-        return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[self.fsm.block_class])
+        cls = self.fsm.block_class
+        if self.depth_mode == "mono":          # the floor contact under the box: the network's depth is cm short there
+            at = block_centre_on_floor(box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[cls],
+                                       BLOCK_HALF_DEPTH[cls] if cls.endswith("sphere") else None, depth.shape[0])
+            if at is not None:
+                return np.array([at[0], at[1], BLOCK_HEIGHT[cls] / 2])
+        return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[cls])
 
     def _arm_plan(self, which: str) -> list[tuple[float, ...]]:
         cls = self.fsm.block_class

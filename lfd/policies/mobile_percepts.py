@@ -1,11 +1,13 @@
 """What the mobile controller perceives, from the head camera's RGB-D frame and its calibration:
 the tags as `TagSeen` (lfd.perception.tags), the distance to the wall straight ahead from depth,
-and a detected block's depth at its box.
+a detected block's depth at its box and its centre from that depth, or from the box alone where it
+meets the floor (no depth: the monocular grasp point).
 
-    from lfd.policies.mobile_percepts import tags_seen, wall_ahead, block_depth
+    from lfd.policies.mobile_percepts import tags_seen, wall_ahead, block_depth, block_centre_on_floor
     tags = tags_seen(rgb, K, up)                         # {id: TagSeen(forward, lateral, normal)}
     wall = wall_ahead(depth, K, up)                      # metres, None when depth sees nothing there
     d = block_depth(depth, (x0, y0, x1, y1))             # metres to the block's near face
+    xy = block_centre_on_floor(box, K, base_from_camera, 0.02)   # its centre from the box's floor contact
 
 Frames: the OpenCV camera (x right, y down, z forward); `up` is world up in that frame (the
 robot's calibrated camera mount on a level base, lfd.sim.mobile_robot.camera_up).  Depth is z
@@ -13,6 +15,8 @@ along the optical axis in metres, 0 = no return (the sensor's noise model leaves
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -94,3 +98,26 @@ def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: n
     lo, hi = np.percentile(pts[:, 0], [5, 95])
     x = (lo + hi) / 2 if half_depth is None else lo + half_depth
     return np.array([x, float(np.median(pts[:, 1])), float(np.percentile(pts[:, 2], 95)) / 2])
+
+
+def block_centre_on_floor(box: tuple[float, float, float, float], K: np.ndarray, base_from_camera: np.ndarray,
+                          ahead: float, radius: float | None = None, image_height: int | None = None) -> np.ndarray | None:
+    """A block's centre (x, y on the floor; base frame, m) from its box alone and the calibrated
+    camera: the ray through the middle of the box's bottom edge met with the floor (z = 0) is where
+    the block's nearest part touches it, seen from above; the centre lies `ahead` further along the
+    view (the class's near face to centre), or for a sphere of `radius` r tan(a/2) further, a the
+    ray's angle below the horizon (its lowest visible point is the tangent one, not the contact).
+    Monocular: no depth is read.  None when the box reaches the image's bottom (the contact out of
+    view) or the ray does not come down to the floor."""
+    x0, _, x1, y1 = box
+    if image_height is not None and y1 >= image_height - 2:
+        return None
+    T = np.asarray(base_from_camera, float)
+    ray = T[:3, :3] @ np.array([((x0 + x1) / 2 - K[0, 2]) / K[0, 0], (y1 - K[1, 2]) / K[1, 1], 1.0])
+    if ray[2] >= -1e-6:
+        return None
+    hit = T[:3, 3] + ray * (-T[2, 3] / ray[2])
+    level = np.array([ray[0], ray[1]]) / np.hypot(ray[0], ray[1])
+    if radius is not None:
+        ahead = radius * math.tan(math.atan2(-ray[2], np.hypot(ray[0], ray[1])) / 2)
+    return hit[:2] + ahead * level

@@ -37,19 +37,6 @@ def test_the_floor_prior_is_the_floor_the_camera_sees(views):
     assert (prior[0] == FAR).all() and (prior[-1] < 0.25).all()        # the top row sees the sky, the bottom the floor
 
 
-def test_training_crops_cover_the_image_edges():
-    """Each edge row is in a crop at least crop/size/2 of the time (a uniform origin: 1/(size-crop+1)),
-    and every window lies inside the image."""
-    from lfd.models.depth import crop_origin
-
-    rng = np.random.default_rng(0)
-    size, crop = 208, 128
-    o = np.array([crop_origin(rng, size, crop) for _ in range(4000)])
-    assert o.min() >= 0 and o.max() <= size - crop
-    first, last = (o == 0).mean(), (o == size - crop).mean()
-    assert min(first, last) > 0.9 * crop / size / 2
-
-
 def test_a_few_steps_train_a_model_that_loads_predicts_and_repeats(views, tmp_path, capsys):
     from lfd.cli.train_depth import camera
     from lfd.models.depth import load_depth_model

@@ -36,10 +36,12 @@ def test_arm_targets_ramp_to_each_waypoint_then_hold():
 @pytest.mark.parametrize("block, ahead", [("red_cube", 0.33), ("red_sphere", 0.36), ("green_cylinder", 0.40)])
 def test_depth_puts_a_block_where_it_is(block, ahead):
     """The head camera's depth frame (sensor noise on) of a block straight ahead: its centre in the
-    base frame from `block_centre` (the near face and the class's size) within 1 cm of the truth."""
+    base frame from `block_centre` (the near face and the class's size) within 1 cm of the truth;
+    and from the box alone, where its bottom meets the floor (`block_centre_on_floor`, the
+    monocular grasp point), within 1 cm too."""
     import lfd.envs
     from lfd.envs import spec as S
-    from lfd.policies.mobile_percepts import block_centre
+    from lfd.policies.mobile_percepts import block_centre, block_centre_on_floor
     from lfd.sim.arena_views import _boxes
 
     env = lfd.envs.make("mobile", n_blocks=1, block=block)
@@ -62,6 +64,10 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
         b = np.array(info["blocks"]["block_0"]["xyz"]) - (x, y, 0.0)
         truth = (b[0] * math.cos(yaw_true) + b[1] * math.sin(yaw_true), -b[0] * math.sin(yaw_true) + b[1] * math.cos(yaw_true))
         assert got is not None and np.hypot(got[0] - truth[0], got[1] - truth[1]) < 0.01, (got, truth)
+        flat = block_centre_on_floor(box, cam["K"], cam["base_from_camera"], BLOCK_HALF_DEPTH[block],
+                                     BLOCK_HALF_DEPTH[block] if block.endswith("sphere") else None,
+                                     obs[S.DEPTH]["head"].shape[0])
+        assert flat is not None and np.hypot(flat[0] - truth[0], flat[1] - truth[1]) < 0.01, (flat, truth)
     finally:
         env.close()
 

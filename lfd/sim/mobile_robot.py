@@ -18,9 +18,9 @@ Frames: the base's x forward, z up, its origin on the floor below the wheel axle
 camera is an OpenCV camera (x right, y down, z forward) pitched down by `camera_pitch_deg`.
 Actuators: wheel velocity servos (rad/s), arm joint position servos (rad), the gripper's finger
 position (m, each finger from the centre line).  The arm's servos are stiff as the Dynamixels'
-position loop is (kp 40 N m/rad within their 4 N m): the arm reaching out for a block sags
-under its own weight by about 0.01 rad (at kp 12 it sagged 0.03 rad and the fingers closed
-1 cm short of a block's centre and 1 cm low, on its edge, and it slipped out).
+position loop is (kp 40 N m/rad within their 4 N m).  At kp 12 the arm reaching out for a block
+sagged 0.03 rad under its own weight (measured): the fingers closed 1 cm short of a cube's centre
+and 1 cm low, on its edge, and it slipped out.  At kp 40 the sag is about a third of that.
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ from lfd.envs.mobile import ACTION_NAMES, STATE_NAMES
 
 
 def test_the_robot_sees_rgbd_and_its_calibration_never_its_place():
+    """... and the policy's wheel odometry follows its base (`_odometry_follows_the_base_on_an_arc`)."""
     env = E.make("mobile", camera_size=128)
     obs, info = env.reset(seed=1)
     assert set(obs) == {S.PIXELS, S.DEPTH, S.AGENT_POS, S.CAMERA} and obs[S.AGENT_POS].shape == (len(STATE_NAMES),)
@@ -24,7 +25,31 @@ def test_the_robot_sees_rgbd_and_its_calibration_never_its_place():
     moved = np.array(info["robot_xy_yaw"]) - start
     heading = np.array([np.cos(start[2]), np.sin(start[2])])
     assert 0.08 < moved[:2] @ heading < 0.14 and len(ACTION_NAMES) == env.action_space.shape[0]   # ~ r w t = 0.13 m
+    _odometry_follows_the_base_on_an_arc(env, obs, info)
     env.close()
+
+
+def _odometry_follows_the_base_on_an_arc(env, obs, info):
+    """mobile_fsm's dead reckoning from the measured wheel speeds tracks the simulated base over 2 s
+    of a turning drive within 2 cm and 2 degrees (the truth is read here for the check only)."""
+    import math
+
+    from lfd.policies.mobile import MobileFSMPolicy
+
+    x0, y0, yaw0 = info["robot_xy_yaw"]
+    policy = MobileFSMPolicy(detector=None)
+    policy.odom, policy._k = (0.0, 0.0, 0.0), 0
+    drive = np.r_[obs[S.AGENT_POS][:4], 0.0, 3.0, 5.0]
+    for _ in range(20):
+        obs, *_, info = env.step(drive)
+        policy._k += 1
+        policy._odometry(obs)
+    x, y, yaw = info["robot_xy_yaw"]
+    c, s = math.cos(yaw0), math.sin(yaw0)
+    truth = (c * (x - x0) + s * (y - y0), -s * (x - x0) + c * (y - y0), (yaw - yaw0 + math.pi) % (2 * math.pi) - math.pi)
+    assert math.hypot(truth[0], truth[1]) > 0.15 and truth[2] > 0.2
+    assert math.hypot(policy.odom[0] - truth[0], policy.odom[1] - truth[1]) < 0.02
+    assert abs(policy.odom[2] - truth[2]) < math.radians(2)
 
 
 def test_success_is_the_requested_block_let_go_in_the_deposition_zone():

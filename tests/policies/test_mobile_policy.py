@@ -71,30 +71,3 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
     finally:
         env.close()
 
-
-def test_wheel_odometry_follows_the_base_on_an_arc():
-    """Dead reckoning from the measured wheel speeds tracks the simulated base over 2 s of a turning
-    drive within 2 cm and 2 degrees (the truth is read here for the check only)."""
-    import math
-
-    import lfd.envs as E
-    from lfd.envs import spec as S
-    from lfd.policies.mobile import MobileFSMPolicy
-
-    env = E.make("mobile", camera_size=64)
-    obs, info = env.reset(seed=2)
-    x0, y0, yaw0 = info["robot_xy_yaw"]
-    policy = MobileFSMPolicy(detector=None)
-    policy.odom, policy._k = (0.0, 0.0, 0.0), 0
-    drive = np.r_[obs[S.AGENT_POS][:4], 0.0, 3.0, 5.0]
-    for _ in range(20):
-        obs, *_, info = env.step(drive)
-        policy._k += 1
-        policy._odometry(obs)
-    env.close()
-    x, y, yaw = info["robot_xy_yaw"]
-    c, s = math.cos(yaw0), math.sin(yaw0)
-    truth = (c * (x - x0) + s * (y - y0), -s * (x - x0) + c * (y - y0), (yaw - yaw0 + math.pi) % (2 * math.pi) - math.pi)
-    assert math.hypot(truth[0], truth[1]) > 0.15 and truth[2] > 0.2
-    assert math.hypot(policy.odom[0] - truth[0], policy.odom[1] - truth[1]) < 0.02
-    assert abs(policy.odom[2] - truth[2]) < math.radians(2)

@@ -113,7 +113,7 @@ def block_centre_on_floor(box: tuple[float, float, float, float], K: np.ndarray,
     if image_height is not None and y1 >= image_height - 2:
         return None
     T = np.asarray(base_from_camera, float)
-    ray = T[:3, :3] @ np.array([((x0 + x1) / 2 - K[0, 2]) / K[0, 0], (y1 - K[1, 2]) / K[1, 1], 1.0])
+    ray = T[:3, :3] @ _rays(np.asarray(K, float), np.array([(x0 + x1) / 2]), np.array([float(y1)]))[0]
     if ray[2] >= -1e-6:
         return None
     hit = T[:3, 3] + ray * (-T[2, 3] / ray[2])

@@ -33,7 +33,7 @@ import numpy as np
 
 from lfd.envs import spec as S
 from lfd.policies.base import PolicyOptions, register_policy
-from lfd.policies.mobile_arm import Waypoint, pick_sequence, place_sequence
+from lfd.policies.mobile_arm import Waypoint, max_reach, pick_sequence, place_sequence
 from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
@@ -45,6 +45,7 @@ DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
 GRASP_REACH = 0.24            # m ahead of the waist axis: the open-loop arm's pick (the block then in full view)
 PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
+BOTTOM_MARGIN_PX = 16.0      # mono: a box ending this near the image's bottom may hide its floor contact
 # Each class's extent along the approach (the near face to the centre, m) and its height: the
 # blocks of seed 002's Table 4.1 (lfd.sim.objects; a lying cylinder's axis points at the robot).
 BLOCK_HALF_DEPTH = {"red_cube": 0.02, "green_cube": 0.02, "red_sphere": 0.025, "red_cylinder": 0.05,
@@ -66,6 +67,19 @@ def wheel_speeds(v: float, omega: float, c: MobileRobotConfig = ROBOT) -> tuple[
     """(left, right) wheel rad/s of a differential drive for forward v (m/s) and yaw rate omega."""
     half = c.track / 2
     return (v - omega * half) / c.wheel_radius, (v + omega * half) / c.wheel_radius
+
+
+def carried(at, odom_then: tuple[float, float, float], odom_now: tuple[float, float, float],
+            max_travel: float = 0.3) -> np.ndarray | None:
+    """A fixed point seen at base-frame `at` (x, y) when the odometry read `odom_then`, in the base
+    frame at `odom_now`; None once the base has moved more than `max_travel` (m) since (the dead
+    reckoning's drift)."""
+    (x1, y1, t1), (x2, y2, t2) = odom_then, odom_now
+    if math.hypot(x2 - x1, y2 - y1) > max_travel:
+        return None
+    px = x1 + at[0] * math.cos(t1) - at[1] * math.sin(t1) - x2
+    py = y1 + at[0] * math.sin(t1) + at[1] * math.cos(t1) - y2
+    return np.array([px * math.cos(t2) + py * math.sin(t2), -px * math.sin(t2) + py * math.cos(t2)])
 
 
 def grasp_depth(cls: str, c: MobileRobotConfig = ROBOT, reach: float = GRASP_REACH) -> float:
@@ -130,6 +144,7 @@ class MobileFSMPolicy:
         self._last_box = None
         self._k, self._seen = 0, None                  # env steps so far; the last frame's percept
         self.odom = (0.0, 0.0, 0.0)                    # the base's pose from its wheel encoders since reset
+        self._fix = None                               # mono: the block's last floor contact seen, and odom then
         self._report = MobileReport(block_class=cls)
 
     def act(self, obs: dict) -> np.ndarray | None:
@@ -202,31 +217,64 @@ class MobileFSMPolicy:
         return self.depth_model.predict(obs[S.PIXELS][CAMERA], self.K, self.base_from_camera)
 
     def _blocks(self, rgb: np.ndarray, depth: np.ndarray) -> tuple[BlockSeen, ...]:
+        boxes, scores, classes = self.detector.predict([np.ascontiguousarray(rgb[..., ::-1])], conf=self.conf)[0]
+        names = [self.detector.names[int(c)] for c in classes]
+        mine = [i for i, n in enumerate(names) if n == self.fsm.block_class]
+        best = max(mine, key=lambda i: float(scores[i])) if mine else None
+        seen = []
+        for i, (box, score, cls) in enumerate(zip(boxes, scores, names)):
+            box = tuple(float(v) for v in box)
+            rng, near = self._range(box, depth, cls, i == best)
+            seen.append(BlockSeen(cls, (box[0] + box[2]) / 2, rng, float(score), near))
+            if i == best:
+                self._last_box = (box, depth)
+        return tuple(seen)
+
+    def _on_floor(self, box: tuple, cls: str, image_shape: tuple[int, int], mine: bool = False) -> np.ndarray | None:
+        """Monocular only: the block's (x, y) in the base frame from its box's floor contact, since
+        the network's depth on a block's face at grasp range runs cm short.  Close in, a cube's
+        contact drops below the image: for the requested block's box (`mine`) the last contact seen
+        then, carried by the wheel odometry (`carried`).  None in RGB-D mode or with neither."""
+        from lfd.policies.mobile_percepts import block_centre_on_floor
+
+        if self.depth_mode != "mono":
+            return None
+        half = BLOCK_HALF_DEPTH[cls]
+        at = block_centre_on_floor(box, self.K, self.base_from_camera, half,
+                                   half if cls.endswith("sphere") else None, image_shape, margin=BOTTOM_MARGIN_PX)
+        if mine and at is not None:
+            self._fix = (at, self.odom)
+        elif mine and self._fix is not None:
+            at = carried(*self._fix, self.odom)
+        return at
+
+    def _range(self, box: tuple, depth: np.ndarray, cls: str, mine: bool = False) -> tuple[float | None, bool]:
+        """The block's near-face depth along the camera's axis, as the FSM's grasp_depth measures it:
+        from the floor contact in monocular mode (`_on_floor`), else the depth in its box; and
+        whether it is too near to range (BlockSeen.near): the requested block's contact below the
+        image with none seen before, where the network's depth would stop the base cm off."""
         from lfd.policies.mobile_percepts import block_depth
 
-        boxes, scores, classes = self.detector.predict([np.ascontiguousarray(rgb[..., ::-1])], conf=self.conf)[0]
-        seen = []
-        for box, score, c in zip(boxes, scores, classes):
-            cls = self.detector.names[int(c)]
-            seen.append(BlockSeen(cls, float(box[0] + box[2]) / 2, block_depth(depth, tuple(box)), float(score)))
-            if cls == self.fsm.block_class and score >= max((b.score for b in seen if b.cls == cls), default=0):
-                self._last_box = (tuple(float(v) for v in box), depth)
-        return tuple(seen)
+        at = self._on_floor(box, cls, depth.shape[:2], mine)
+        if at is None:
+            below = self.depth_mode == "mono" and mine and box[3] >= depth.shape[0] - BOTTOM_MARGIN_PX
+            return block_depth(depth, box), below
+        ahead = at[0] - self.robot.camera_pos[0] - BLOCK_HALF_DEPTH[cls]
+        return float(ahead * math.cos(math.radians(self.robot.camera_pitch_deg))), False
 
     # --- the arm --------------------------------------------------------------------------------
     def _block_in_base(self) -> np.ndarray | None:
-        """The requested block's centre in the base frame from the depth in its last box (closed loop)."""
-        from lfd.policies.mobile_percepts import block_centre, block_centre_on_floor
+        """The requested block's centre in the base frame (closed loop): from its last box's floor
+        contact in monocular mode, else from the depth in that box."""
+        from lfd.policies.mobile_percepts import block_centre
 
         if self._last_box is None:
             return None
         box, depth = self._last_box
         cls = self.fsm.block_class
-        if self.depth_mode == "mono":          # the floor contact under the box: the network's depth is cm short there
-            at = block_centre_on_floor(box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[cls],
-                                       BLOCK_HALF_DEPTH[cls] if cls.endswith("sphere") else None, depth.shape[0])
-            if at is not None:
-                return np.array([at[0], at[1], BLOCK_HEIGHT[cls] / 2])
+        at = self._on_floor(box, cls, depth.shape[:2], mine=True)
+        if at is not None:
+            return np.array([at[0], at[1], BLOCK_HEIGHT[cls] / 2])
         return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[cls])
 
     def _arm_plan(self, which: str) -> list[tuple[float, ...]]:
@@ -239,12 +287,10 @@ class MobileFSMPolicy:
         at = self._block_in_base() if self.arm_mode == "closed" else None
         if at is not None:
             dx, dy = at[0] - self.robot.arm_mount[0], at[1] - self.robot.arm_mount[1]
-            reach, waist = float(np.clip(math.hypot(dx, dy), 0.14, 0.26)), float(math.atan2(dy, dx))
+            reach = float(np.clip(math.hypot(dx, dy), 0.14, max_reach(height, self.robot)))   # a block a little
+            waist = float(math.atan2(dy, dx))                                  # beyond it: as far as the arm goes
         self._report.pick_at = None if at is None else [round(float(v), 4) for v in at]
-        try:
-            seq = pick_sequence(reach, height, self.robot)
-        except ValueError:
-            seq = pick_sequence(GRASP_REACH, height, self.robot)
+        seq = pick_sequence(reach, height, self.robot)
         plan = expand(seq[:-1], start, waist)
         return plan + expand(seq[-1:], plan[-1][:4], 0.0)      # back to the carry pose, the waist straight
 
@@ -267,4 +313,4 @@ def _make(env_info: S.EnvInfo, opts: PolicyOptions) -> MobileFSMPolicy:
     return MobileFSMPolicy(det, depth=opts.depth, arm=opts.arm, depth_model=model)
 
 
-__all__ = ["MobileFSMPolicy", "expand", "grasp_depth", "target_class", "wheel_speeds"]
+__all__ = ["MobileFSMPolicy", "carried", "expand", "grasp_depth", "target_class", "wheel_speeds"]

@@ -24,6 +24,7 @@ import numpy as np
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
 DOWN = math.pi / 2          # shoulder + elbow + wrist for a top-down gripper
+PICK_CLEARANCE = 0.06       # the open gripper's tip this far above the block's top before it lowers
 CARRY = (-0.9, 0.6, 1.6)    # the block held up and back over the base, clear of the camera's view
 
 
@@ -73,10 +74,20 @@ def arm_ik(reach: float, height: float, pitch: float = DOWN, c: MobileRobotConfi
     return float(q2), float(q3), float(pitch - q2 - q3)
 
 
+def max_reach(block_height: float, c: MobileRobotConfig = ROBOT, slack: float = 0.002) -> float:
+    """The farthest reach (m ahead of the waist axis) at which `pick_sequence` can pick a block of
+    `block_height`: both its heights (above the block, at its middle) top-down, `slack` short of
+    the straight arm."""
+    _, l2z, l2x, l3, l4 = c.links
+    s, limit = shoulder_height(c), math.hypot(l2x, l2z) + l3
+    wrists = [h - s + l4 for h in (block_height + PICK_CLEARANCE, block_height / 2)]   # the wrist above the tool
+    return min(math.sqrt(limit ** 2 - w ** 2) for w in wrists) - slack
+
+
 def pick_sequence(reach: float, block_height: float, c: MobileRobotConfig = ROBOT) -> list[Waypoint]:
     """Open above the block, lower to its middle, close, lift and carry (block_height: its top, m)."""
     s = shoulder_height(c)
-    above = arm_ik(reach, block_height + 0.06 - s, c=c)
+    above = arm_ik(reach, block_height + PICK_CLEARANCE - s, c=c)
     at = arm_ik(reach, block_height / 2 - s, c=c)
     return [Waypoint(above, c.finger_open, 1.5), Waypoint(at, c.finger_open, 1.0), Waypoint(at, 0.0, 1.0),
             Waypoint(above, 0.0, 1.0), Waypoint(CARRY, 0.0, 1.5)]

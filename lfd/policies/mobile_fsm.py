@@ -68,6 +68,7 @@ class BlockSeen:
     centroid_x: float        # px
     depth: float | None      # metres to the block (None: no depth there)
     score: float = 1.0
+    near: bool = False       # nearer than its range can be told (the monocular floor contact below the image)
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,7 @@ class FSMConfig:
     grasp_tol: float = 0.01              # the block's depth within this of grasp_depth: pick (nearer: back up)
     stop_tol: float = 0.015              # a tag within this of its stop distance: arrived (closer, it leaves the view)
     v_min: float = 0.02                  # the slowest approach (a proportional approach alone never arrives)
+    near_back_v: float = -0.05           # a block too near to range (BlockSeen.near): back away this fast
     wall_stop: float = 0.25
     back_off_s: float = 1.5
     back_off_v: float = -0.1
@@ -264,6 +266,8 @@ class MobileFSM:
         self._set(recovery=Recovery.NONE)
         error_px = ((p.image_width - 1) / 2 - block.centroid_x) * 416 / p.image_width   # eq. 4.1's 213 - centroid_x
         omega = max(-self.cfg.block_omega_max, min(self.cfg.block_omega_max, error_px / 45))
+        if block.near:                                    # back away until its range can be told
+            return self._seen(Command(v=self.cfg.near_back_v, omega=omega))
         gap = None if block.depth is None else block.depth - self.cfg.grasp_depth
         if gap is not None and abs(gap) <= self.cfg.grasp_tol and abs(error_px) < self.cfg.block_centred_px:
             self._set(State.PICK)

@@ -101,16 +101,19 @@ def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: n
 
 
 def block_centre_on_floor(box: tuple[float, float, float, float], K: np.ndarray, base_from_camera: np.ndarray,
-                          ahead: float, radius: float | None = None, image_height: int | None = None) -> np.ndarray | None:
+                          ahead: float, radius: float | None = None, image_shape: tuple[int, int] | None = None,
+                          margin: float = 16.0, side: float = 8.0) -> np.ndarray | None:
     """A block's centre (x, y on the floor; base frame, m) from its box alone and the calibrated
     camera: the ray through the middle of the box's bottom edge met with the floor (z = 0) is where
     the block's nearest part touches it, seen from above; the centre lies `ahead` further along the
     view (the class's near face to centre), or for a sphere of `radius` r tan(a/2) further, a the
     ray's angle below the horizon (its lowest visible point is the tangent one, not the contact).
-    Monocular: no depth is read.  None when the box reaches the image's bottom (the contact out of
-    view) or the ray does not come down to the floor."""
+    Monocular: no depth is read.  None when the box comes within `margin` px of the bottom of an
+    image of `image_shape` (h, w) or within `side` px of its sides (the contact, or its middle, may
+    be out of view: the detector's box of a block cut off by the bottom edge ends up to 11 px above
+    it, dev seed 108), or when the ray does not come down to the floor."""
     x0, _, x1, y1 = box
-    if image_height is not None and y1 >= image_height - 2:
+    if image_shape is not None and (y1 >= image_shape[0] - margin or x0 < side or x1 > image_shape[1] - 1 - side):
         return None
     T = np.asarray(base_from_camera, float)
     ray = T[:3, :3] @ _rays(np.asarray(K, float), np.array([(x0 + x1) / 2]), np.array([float(y1)]))[0]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lfd.policies.mobile_arm import arm_fk, arm_ik, pick_sequence, place_sequence
+from lfd.policies.mobile_arm import arm_fk, arm_ik, max_reach, pick_sequence, place_sequence
 from lfd.sim.mobile_robot import ROBOT
 
 
@@ -21,6 +21,15 @@ def test_ik_puts_the_tool_where_asked_pointing_down(reach, height):
 def test_out_of_reach_is_refused():
     with pytest.raises(ValueError, match="out of the arm's reach"):
         arm_ik(0.40, -0.15)
+
+
+@pytest.mark.parametrize("height", [0.04, 0.05])
+def test_the_pick_goes_as_far_as_max_reach_and_no_farther(height):
+    far = max_reach(height)
+    assert 0.24 < far < 0.254                              # beyond the open-loop pick, short of the straight arm
+    assert len(pick_sequence(far, height)) == 5
+    with pytest.raises(ValueError, match="out of the arm's reach"):
+        pick_sequence(far + 0.003, height)
 
 
 def _run(model, data, waypoints):

@@ -90,6 +90,16 @@ def test_the_approach_to_a_block_never_crawls_below_v_min():
     assert fsm.state is State.PICK
 
 
+def test_a_block_too_near_to_range_backs_the_base_away_even_off_centre_and_is_not_picked():
+    fsm = _at(State.NAV_BLOCK)
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 300, fsm.cfg.grasp_depth, near=True),)), DT)
+    assert cmd.v == fsm.cfg.near_back_v < 0 and cmd.omega < 0 and fsm.state is State.NAV_BLOCK
+    fsm.step(Percept(blocks=(BlockSeen("red_cube", 207.5, fsm.cfg.grasp_depth, near=True),)), DT)
+    assert fsm.state is State.NAV_BLOCK                       # centred at the grasp depth, but not ranged: no pick
+    fsm.step(Percept(blocks=(BlockSeen("red_cube", 207.5, fsm.cfg.grasp_depth),)), DT)
+    assert fsm.state is State.PICK
+
+
 @pytest.mark.parametrize("state", [State.NAV_REPOSITORY, State.NAV_BLOCK, State.NAV_DEPOSITION])
 def test_a_wall_ahead_backs_it_off_then_the_state_goes_on(state):
     fsm = _at(state)

@@ -33,14 +33,17 @@ def test_arm_targets_ramp_to_each_waypoint_then_hold():
     assert plan[-1] == pytest.approx((0.0, 0.5, 0.2, 0.3, 0.0))
 
 
-@pytest.mark.parametrize("block, ahead", [("red_cube", 0.33), ("red_sphere", 0.36), ("green_cylinder", 0.40)])
+@pytest.mark.parametrize("block, ahead", [("red_cube", 0.35), ("red_sphere", 0.36), ("green_cylinder", 0.40)])
 def test_depth_puts_a_block_where_it_is(block, ahead):
     """The head camera's depth frame (sensor noise on) of a block straight ahead: its centre in the
     base frame from `block_centre` (the near face and the class's size) within 1 cm of the truth;
     and from the box alone, where its bottom meets the floor (`block_centre_on_floor`, the
-    monocular grasp point), within 1 cm too."""
+    monocular grasp point), within 1 cm too; and the monocular approach's range to it (the near
+    face's depth, from that contact) within 1 cm."""
     import lfd.envs
     from lfd.envs import spec as S
+    from lfd.models.depth import load_depth_model
+    from lfd.policies.mobile import EMBEDDED_DEPTH, MobileFSMPolicy
     from lfd.policies.mobile_percepts import block_centre, block_centre_on_floor
     from lfd.sim.arena_views import _boxes
 
@@ -66,8 +69,22 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
         assert got is not None and np.hypot(got[0] - truth[0], got[1] - truth[1]) < 0.01, (got, truth)
         flat = block_centre_on_floor(box, cam["K"], cam["base_from_camera"], BLOCK_HALF_DEPTH[block],
                                      BLOCK_HALF_DEPTH[block] if block.endswith("sphere") else None,
-                                     obs[S.DEPTH]["head"].shape[0])
+                                     obs[S.DEPTH]["head"].shape)
         assert flat is not None and np.hypot(flat[0] - truth[0], flat[1] - truth[1]) < 0.01, (flat, truth)
+        # the monocular approach's range from the same contact: the near face's depth along the axis
+        pol = MobileFSMPolicy(None, depth="mono", depth_model=load_depth_model(EMBEDDED_DEPTH))
+        pol.reset(obs, f"move the {block.replace('_', ' ')} to the deposition zone")
+        near = (truth[0] - ROBOT.camera_pos[0] - BLOCK_HALF_DEPTH[block]) * math.cos(math.radians(ROBOT.camera_pitch_deg))
+        assert pol._range(box, obs[S.DEPTH]["head"], block) == (pytest.approx(near, abs=0.01), False)
     finally:
         env.close()
 
+
+
+def test_a_block_seen_before_the_base_moved_is_carried_by_its_odometry():
+    from lfd.policies.mobile import carried
+
+    assert carried((0.4, 0.0), (0.0, 0.0, 0.0), (0.1, 0.0, 0.0)) == pytest.approx((0.3, 0.0))
+    assert carried((0.4, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, math.pi / 2)) == pytest.approx((0.0, -0.4), abs=1e-12)
+    assert carried((0.3, 0.1), (1.0, 2.0, math.pi), (0.9, 2.0, math.pi)) == pytest.approx((0.2, 0.1))
+    assert carried((0.4, 0.0), (0.0, 0.0, 0.0), (0.5, 0.0, 0.0)) is None       # beyond the dead reckoning's reach

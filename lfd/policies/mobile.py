@@ -14,10 +14,15 @@ the monocular network of `lfd train depth` (`depth="mono"`: lfd.models.depth, `p
 base_from_camera) -> depth`, the embedded EMBEDDED_DEPTH by default): the only difference between
 the seed's two simulations.  The arm (`arm`): "open" is the seed's open-loop arm (the base stops
 with the block at a fixed reach straight ahead; the waist stays at 0); "closed" aims the waist and
-the reach at the block's 3D position back-projected from its depth when the base stops; with
-`depth="mono"` the block's centre comes from where its box's bottom meets the floor (the
-calibrated camera's ray, lfd.policies.mobile_percepts.block_centre_on_floor) when that is in view,
-because the network's depth on a block's face at grasp range runs 2.5-3 cm short (cubes, dev seeds).
+the reach at the block's 3D position back-projected from its depth when the base stops.
+
+With `depth="mono"` the requested block's place, for the approach's range and for the arm, comes
+from where its box's bottom meets the floor (the calibrated camera's ray,
+lfd.policies.mobile_percepts.block_centre_on_floor), because the network's depth on a block's face
+at grasp range runs 2.5-3 cm short (cubes, dev seeds).  At grasp range a cube's contact is below
+the image, so the last contact seen is carried by the wheel odometry (`carried`); a block first
+seen that near is reported too near to range (BlockSeen.near) and the base backs away until its
+contact is in view.
 
 `report()`: the FSM's transitions and final state, the percepts' counts and where the arm aimed,
 from which lfd.eval.mobile names the seed's failure mode of a trial that went wrong.  Units: metres, seconds, radians.

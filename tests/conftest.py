@@ -23,15 +23,6 @@ if (SHARED / "menagerie").is_dir():
     os.environ.setdefault("MENAGERIE_ROOT", str(SHARED / "menagerie"))
 
 
-def pytest_collection_modifyitems(config, items):
-    """The modules holding slow tests (`@pytest.mark.slow`) first, each kept whole (its module
-    fixtures built once), in their usual order; the rest after.  xdist's worksteal hands each
-    worker a contiguous part and the idle one steals from the other's end, so the run ends on short
-    tests instead of one worker finishing a minute-long test alone."""
-    slow = {item.module.__name__ for item in items if item.get_closest_marker("slow") and item.module is not None}
-    items.sort(key=lambda item: item.module is None or item.module.__name__ not in slow)
-
-
 def real_data(sub: str) -> Path:
     """A folder of ../shared/data/real, or skip the test with a clear message when it is absent."""
     path = REAL_DATA / sub

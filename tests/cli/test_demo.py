@@ -13,7 +13,7 @@ from tests.conftest import venv_tool
 @pytest.mark.slow
 def test_demo_end_to_end(tmp_path, capsys, no_network):
     out = tmp_path / "demo_out"
-    assert main(["demo", "--out", str(out), "--duration", "3"]) == 0
+    assert main(["demo", "--out", str(out), "--duration", "2"]) == 0          # the shortest it takes
     assert no_network == []                         # every lerobot call stays local
     printed = capsys.readouterr().out
     assert (out / "demo" / "rgb.mp4").is_file() and (out / "dataset" / "meta" / "info.json").is_file()

@@ -80,7 +80,6 @@ def test_depth_puts_a_block_where_it_is(block, ahead):
         env.close()
 
 
-
 def test_a_block_seen_before_the_base_moved_is_carried_by_its_odometry():
     from lfd.policies.mobile import carried
 

@@ -40,6 +40,7 @@ from lfd.envs import spec as S
 from lfd.policies.base import PolicyOptions, register_policy
 from lfd.policies.mobile_arm import Waypoint, max_reach, pick_sequence, place_sequence
 from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
+from lfd.policies.mobile_percepts import CONTACT_MARGIN_PX
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
 CAMERA = "head"
@@ -50,7 +51,6 @@ DEPTH_MODES = ("rgbd", "mono")
 ARM_MODES = ("open", "closed")
 GRASP_REACH = 0.24            # m ahead of the waist axis: the open-loop arm's pick (the block then in full view)
 PLACE_REACH = 0.13            # ... and place (the deposition tag's wall is 0.2 m ahead of the camera then)
-BOTTOM_MARGIN_PX = 16.0      # mono: a box ending this near the image's bottom may hide its floor contact
 # Each class's extent along the approach (the near face to the centre, m) and its height: the
 # blocks of seed 002's Table 4.1 (lfd.sim.objects; a lying cylinder's axis points at the robot).
 BLOCK_HALF_DEPTH = {"red_cube": 0.02, "green_cube": 0.02, "red_sphere": 0.025, "red_cylinder": 0.05,
@@ -246,7 +246,7 @@ class MobileFSMPolicy:
             return None
         half = BLOCK_HALF_DEPTH[cls]
         at = block_centre_on_floor(box, self.K, self.base_from_camera, half,
-                                   half if cls.endswith("sphere") else None, image_shape, margin=BOTTOM_MARGIN_PX)
+                                   half if cls.endswith("sphere") else None, image_shape)
         if mine and at is not None:
             self._fix = (at, self.odom)
         elif mine and self._fix is not None:
@@ -262,7 +262,7 @@ class MobileFSMPolicy:
 
         at = self._on_floor(box, cls, depth.shape[:2], mine)
         if at is None:
-            below = self.depth_mode == "mono" and mine and box[3] >= depth.shape[0] - BOTTOM_MARGIN_PX
+            below = self.depth_mode == "mono" and mine and box[3] >= depth.shape[0] - CONTACT_MARGIN_PX
             return block_depth(depth, box), below
         ahead = at[0] - self.robot.camera_pos[0] - BLOCK_HALF_DEPTH[cls]
         return float(ahead * math.cos(math.radians(self.robot.camera_pitch_deg))), False

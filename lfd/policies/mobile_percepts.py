@@ -23,6 +23,7 @@ import numpy as np
 from lfd.policies.mobile_fsm import TagSeen
 
 TAG_SIZE = 0.18              # the seed's tags (section 4.4), the black square's edge
+CONTACT_MARGIN_PX = 16.0     # a box ending this near the image's bottom may hide its floor contact
 
 
 def tags_seen(rgb: np.ndarray, K: np.ndarray, up: np.ndarray, tag_size: float = TAG_SIZE) -> dict[int, TagSeen]:
@@ -102,7 +103,7 @@ def block_centre(depth: np.ndarray, box: tuple[float, float, float, float], K: n
 
 def block_centre_on_floor(box: tuple[float, float, float, float], K: np.ndarray, base_from_camera: np.ndarray,
                           ahead: float, radius: float | None = None, image_shape: tuple[int, int] | None = None,
-                          margin: float = 16.0, side: float = 8.0) -> np.ndarray | None:
+                          margin: float = CONTACT_MARGIN_PX, side: float = 8.0) -> np.ndarray | None:
     """A block's centre (x, y on the floor; base frame, m) from its box alone and the calibrated
     camera: the ray through the middle of the box's bottom edge met with the floor (z = 0) is where
     the block's nearest part touches it, seen from above; the centre lies `ahead` further along the

@@ -12,7 +12,8 @@ requested class (one of those there), the robot's start.  As in the seed's simul
 stands in the repository (`--blocks` for more).  A trial succeeds when a block of the requested
 class rests inside the deposition zone and the gripper has let it go; a failure gives what
 happened (not picked, dropped, still held) and the seed's mode (navigation, detection, depth).
-Writes OUT.md and OUT.json (default eval/results/mobile_<depth>).  Develop on seeds below 1000;
+Writes OUT.md and OUT.json (default eval/results/mobile_<depth>); `--record ROOT` also writes
+every trial, success or not, as an episode of a LeRobot dataset (lfd.eval.trial_record).  Develop on seeds below 1000;
 report on a fresh range you did not tune on.  About 38 CPU-s a trial here with RGB-D, 56 with
 the monocular network (2-core CPU).
 """
@@ -24,6 +25,8 @@ from pathlib import Path
 
 from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, check_writable, integer, out_dir, out_stem
 from lfd.sim.objects import BLOCKS5
+
+RECORD_SIZE = (208, 208)          # --record: the head camera (416 px) binned 2x2
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,7 +52,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1, help="trials in parallel processes (default 1)")
     p.add_argument("--max-steps", type=integer(1, 100_000, "hours of sim time"), default=None,
                    help="control steps (0.1 s) before a trial is cut (env default 1800)")
-    p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: the head camera, the base's path, the block")
+    p.add_argument("--rerun-dir", type=out_dir, help="one .rrd per trial: the head camera with the detector's boxes and "
+                   "the tags as the controller saw them, the depth it read, the base's path on a top view, the blocks")
+    p.add_argument("--record", type=out_dir, default=None, metavar="ROOT",
+                   help="write every trial as an episode of a LeRobot dataset there (new or empty folder; 10 fps: "
+                        f"agent_pos, the action, the head camera at {RECORD_SIZE[0]} px; meta/lfd_trials.json: outcomes)")
     p.add_argument("--out", type=out_stem, help="results stem: OUT.md, OUT.json (default eval/results/mobile_<depth>)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -64,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
     from lfd.policies import PolicyOptions
     from lfd.policies.mobile import EMBEDDED_DEPTH, EMBEDDED_DETECTOR
 
+    if args.record is not None:
+        from lfd.fileio import check_out_dir
+
+        check_out_dir(args.record, "--record")
     args.detector = args.detector or EMBEDDED_DETECTOR
     load_detector(args.detector)                      # not a detector folder: one line before any trial
     if args.depth_model is not None and args.depth != "mono":
@@ -80,8 +91,14 @@ def run(args: argparse.Namespace) -> int:
     if args.max_steps is not None:
         env_kwargs["max_episode_steps"] = args.max_steps
     episodes = [Episode(args.seed + i) for i in range(args.trials)]
-    trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, workers=args.workers, env_kwargs=env_kwargs,
-                                 rerun_dir=args.rerun_dir, progress=not args.no_progress)
+    run = dict(workers=args.workers, env_kwargs=env_kwargs, rerun_dir=args.rerun_dir, progress=not args.no_progress)
+    if args.record is None:
+        trials = run_trials_parallel("mobile", "mobile_fsm", episodes, opts, **run)
+    else:
+        from lfd.eval.trial_record import RecordSpec, record_trials
+
+        spec = RecordSpec.for_env("mobile", "head", RECORD_SIZE, **env_kwargs)
+        trials = record_trials("mobile", "mobile_fsm", episodes, opts, spec, args.record, **run)
     body, payload = trials_page(trials)
     title = f"Mobile pick and place (seed 002), {args.depth} depth, {args.arm}-loop arm"
     md, js = write_report(out, title, command_line(args), body, payload)

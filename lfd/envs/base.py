@@ -35,6 +35,8 @@ class PandaEnv(gym.Env):
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": 30}
     task: ClassVar[str] = ""
     timestep: ClassVar[float] = 0.002    # MuJoCo's step, s (every lfd scene)
+    state_names: ClassVar[tuple[str, ...]] = S.STATE_NAMES     # agent_pos's entries
+    action_names: ClassVar[tuple[str, ...]] = S.ACTION_NAMES
 
     def __init__(self, *, cameras: dict[str, tuple[int, int]], substeps: int, max_episode_steps: int,
                  camera_every: int = 1, depth: bool = False, render_mode: str | None = "rgb_array") -> None:

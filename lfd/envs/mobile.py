@@ -75,6 +75,8 @@ def head_calibration(size: int, seed: int = 0) -> dict[str, np.ndarray]:
 class MobileEnv(gym.Env):
     metadata: ClassVar[dict] = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
     task: ClassVar[str] = "mobile"
+    state_names: ClassVar[tuple[str, ...]] = STATE_NAMES
+    action_names: ClassVar[tuple[str, ...]] = ACTION_NAMES
 
     def __init__(self, *, n_blocks: int = 3, camera_size: int = 416, depth_noise: str | None = "default",
                  max_episode_steps: int = 1800, camera_every: int = 1, render_mode: str | None = "rgb_array",

@@ -127,7 +127,7 @@ def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: P
         obs, _, terminated, truncated, info = env.step(action)
         meter.step(info, obs)
         if rec is not None and k % hooks.log_every == 0:
-            rec.step(k, obs, *meter.log(info), getattr(policy, "phase", ""))
+            rec.step(k, obs, *meter.log(info), getattr(policy, "phase", ""), _step_marks(policy))
         k += 1
         if terminated or truncated:
             break
@@ -137,6 +137,12 @@ def run_trial(env, policy, name: str, episode: Episode, hooks: TaskHooks, rrd: P
     if rec is not None:
         rec.close({k: v for k, v in trial.row().items() if isinstance(v, (bool, int, float, str)) or v is None})
     return trial
+
+
+def _step_marks(policy) -> list:
+    """What the policy saw in this step's frame, for a camera on a moving base (none by default)."""
+    marks = getattr(policy, "step_marks", None)
+    return [] if marks is None else marks()
 
 
 def _recorder(rrd, task: str, policy: str, obs: dict, p):
@@ -188,8 +194,18 @@ def _worker_init(threads: int) -> None:
 
 
 def _run_chunk(args: tuple) -> list[Trial]:
-    task, policy, episodes, options, kwargs = args
-    return run_trials(task, policy, episodes, options, **kwargs)
+    """One chunk of episodes; with `record` (a RecordSpec and a folder) recorded as the chunk's
+    dataset `part_<index>` there (lfd.eval.trial_record), the env rendering every step."""
+    task, policy, episodes, options, kwargs, index = args
+    kwargs = dict(kwargs)
+    record = kwargs.pop("record", None)
+    if record is None:
+        return run_trials(task, policy, episodes, options, **kwargs)
+    from lfd.eval.trial_record import record_chunk
+
+    spec, folder = record
+    return record_chunk(spec, Path(folder) / f"part_{index:03d}", lambda collect, keep: run_trials(
+        task, policy, episodes, options, collect=collect, on_trial=keep, camera_every=1, **kwargs))
 
 
 def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], options=None, *, workers: int = 2,
@@ -197,7 +213,8 @@ def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], opt
     """`run_trials` over `workers` processes (spawned, each with its own env and policy, torch
     threads shared out), in chunks of a few episodes; the rows come back in episode order, so the
     page is the one a single process writes (but for cpu_s).  The per-trial hooks (`on_trial`,
-    `collect`, `policy_obj`) live in this process, so they take one process."""
+    `collect`, `policy_obj`) live in this process, so they take one process; `record` (see
+    `_run_chunk`) records each chunk where it runs."""
     import concurrent.futures as cf
     import multiprocessing as mp
     import os
@@ -205,7 +222,7 @@ def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], opt
     from tqdm import tqdm
 
     if workers <= 1 or len(episodes) <= 1:
-        return run_trials(task, policy, episodes, options, progress=progress, **kwargs)
+        return _run_chunk((task, policy, list(episodes), options, {**kwargs, "progress": progress}, 0))
     if any(kwargs.get(k) is not None for k in ("on_trial", "collect", "policy_obj")):
         raise ValueError("on_trial, collect and policy_obj need one process (workers=1)")
     size = max(1, min(5, -(-len(episodes) // workers)))
@@ -215,7 +232,7 @@ def run_trials_parallel(task: str, policy: str, episodes: Sequence[Episode], opt
     with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
                                 initargs=(threads,)) as pool, \
             tqdm(total=len(episodes), desc=f"eval {task} {policy} ({workers} workers)", disable=not progress) as bar:
-        futures = {pool.submit(_run_chunk, (task, policy, c, options, kwargs)): i for i, c in enumerate(chunks)}
+        futures = {pool.submit(_run_chunk, (task, policy, c, options, kwargs, i)): i for i, c in enumerate(chunks)}
         for f in cf.as_completed(futures):
             done[futures[f]] = f.result()
             bar.update(len(done[futures[f]]))

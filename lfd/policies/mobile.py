@@ -150,6 +150,7 @@ class MobileFSMPolicy:
         self._k, self._seen = 0, None                  # env steps so far; the last frame's percept
         self.odom = (0.0, 0.0, 0.0)                    # the base's pose from its wheel encoders since reset
         self._fix = None                               # mono: the block's last floor contact seen, and odom then
+        self._view, self._view_logged = None, None     # the last frame's boxes, tags and depth (recordings)
         self._report = MobileReport(block_class=cls)
 
     def act(self, obs: dict) -> np.ndarray | None:
@@ -196,6 +197,24 @@ class MobileFSMPolicy:
     def marks(self) -> list:
         return []
 
+    def step_marks(self) -> list:
+        """The last frame as the controller saw it, for a trial's recording: the detector's boxes
+        (class, score, the range it gave), the tags (id, metres ahead) and, once per new frame, the
+        depth it read (the sensor's, or the network's in monocular mode), at a quarter of the side."""
+        from lfd.viz.marks import Box2D, Depth2D
+
+        if self._view is None:
+            return []
+        boxes, tags, depth = self._view
+        out = [Box2D("detections", np.array([b for b, _ in boxes], float).reshape(-1, 4),
+                     tuple(label for _, label in boxes), camera=CAMERA),
+               Box2D("tags", np.array([t.box for t in tags.values() if t.box], float).reshape(-1, 4),
+                     tuple(f"tag {i}: {t.forward:.2f} m" for i, t in tags.items() if t.box), camera=CAMERA)]
+        if self._view_logged is not self._view:
+            self._view_logged = self._view
+            out.append(Depth2D(depth[::4, ::4], camera=CAMERA))
+        return out
+
     # --- percepts -------------------------------------------------------------------------------
     def _percept(self, obs: dict) -> Percept:
         """What the frame shows; between frames (camera_every) the last frame's percept again."""
@@ -208,12 +227,14 @@ class MobileFSMPolicy:
         rgb = obs[S.PIXELS][CAMERA]
         depth = self._depth(obs)
         tags = tags_seen(rgb, self.K, self.up) if state in (State.NAV_REPOSITORY, State.NAV_DEPOSITION) else {}
+        self._boxes: list = []                         # (box, label) of each detection (recordings)
         blocks = self._blocks(rgb, depth) if state is State.NAV_BLOCK else ()
         self._report.tag_frames += bool(tags)
         self._report.block_frames += any(b.cls == self.fsm.block_class for b in blocks)
         p = Percept(tags=tags, blocks=blocks, wall_ahead=wall_ahead(depth, self.K, self.up),
                     image_width=rgb.shape[1], arm_done=arm_done, odom=self.odom)
         self._seen = (state, p)
+        self._view = (self._boxes, tags, depth)
         return p
 
     def _depth(self, obs: dict) -> np.ndarray:
@@ -231,6 +252,7 @@ class MobileFSMPolicy:
             box = tuple(float(v) for v in box)
             rng, near = self._range(box, depth, cls, i == best)
             seen.append(BlockSeen(cls, (box[0] + box[2]) / 2, rng, float(score), near))
+            self._boxes.append((box, f"{cls} {float(score):.2f}" + ("" if rng is None else f", {rng:.2f} m")))
             if i == best:
                 self._last_box = (box, depth)
         return tuple(seen)
@@ -269,16 +291,17 @@ class MobileFSMPolicy:
 
     # --- the arm --------------------------------------------------------------------------------
     def _block_in_base(self) -> np.ndarray | None:
-        """The requested block's centre in the base frame (closed loop): from its last box's floor
-        contact in monocular mode, else from the depth in that box."""
+        """The requested block's centre in the base frame (closed loop): in monocular mode its last
+        floor contact seen, carried by the odometry from that frame's pose to now; else (or with
+        none) from the depth in its last box."""
         from lfd.policies.mobile_percepts import block_centre
 
         if self._last_box is None:
             return None
         box, depth = self._last_box
         cls = self.fsm.block_class
-        at = self._on_floor(box, cls, depth.shape[:2], mine=True)
-        if at is not None:
+        at = carried(*self._fix, self.odom) if self.depth_mode == "mono" and self._fix is not None else None
+        if at is not None:                        # the contact as its frame saw it, carried to now
             return np.array([at[0], at[1], BLOCK_HEIGHT[cls] / 2])
         return block_centre(depth, box, self.K, self.base_from_camera, BLOCK_HALF_DEPTH[cls])
 

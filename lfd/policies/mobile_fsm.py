@@ -60,6 +60,7 @@ class TagSeen:
     forward: float           # metres ahead of the camera (the seed's d, its x-direction)
     lateral: float           # metres to the right of the optical axis
     normal: tuple[float, float] | None = None   # the tag's face normal (towards the viewer): (right, forward)
+    box: tuple[float, float, float, float] | None = None   # its corners' bounds in the image (px; recordings)
 
 
 @dataclass(frozen=True)
@@ -274,6 +275,8 @@ class MobileFSM:
             self._arm_started = False
             return self._arm(p)
         centred = abs(error_px) < 3 * self.cfg.block_centred_px
+        if gap is not None and gap < -self.cfg.grasp_tol and not centred:   # too close to turn to: back away as it turns
+            return self._seen(Command(v=self.cfg.near_back_v, omega=omega))
         v = 0.0 if not centred or gap is None else math.copysign(max(self.cfg.v_min, min(self.cfg.v_max, abs(gap))), gap)
         return self._seen(Command(v=v, omega=omega))
 

@@ -36,7 +36,9 @@ def tags_seen(rgb: np.ndarray, K: np.ndarray, up: np.ndarray, tag_size: float = 
         n = t.camera_from_tag[:3, 2]                      # the tag's z: out of its face, towards the camera
         level = np.hypot(n[0], n[2])
         normal = (float(n[0] / level), float(n[2] / level)) if level > 1e-6 else None
-        out[t.id] = TagSeen(forward=float(t.camera_from_tag[2, 3]), lateral=float(t.camera_from_tag[0, 3]), normal=normal)
+        lo, hi = t.corners_px.min(axis=0), t.corners_px.max(axis=0)
+        out[t.id] = TagSeen(forward=float(t.camera_from_tag[2, 3]), lateral=float(t.camera_from_tag[0, 3]), normal=normal,
+                            box=(float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
     return out
 
 

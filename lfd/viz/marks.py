@@ -33,8 +33,8 @@ class Path3D:
 @dataclass(frozen=True)
 class Box2D:
     path: str
-    xyxy: np.ndarray        # (4,) image px
-    label: str = ""
+    xyxy: np.ndarray        # (4,) image px, or (N, 4) with one label each (N = 0 clears a step's boxes)
+    label: str | tuple[str, ...] = ""
     camera: str = ""
 
 
@@ -58,3 +58,10 @@ class Points2D:
 class Text:
     path: str
     text: str
+
+
+@dataclass(frozen=True)
+class Depth2D:
+    """A depth map the policy read (the sensor's or a network's), logged at `depth/<camera>`."""
+    depth: np.ndarray       # (H, W) metres, 0 = none
+    camera: str = ""

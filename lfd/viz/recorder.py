@@ -5,12 +5,15 @@ measurements, and the outcome.  Every evaluated trial of every task goes through
     rec = TrialRecorder("outputs/rrd/pour_0.rrd", "lfd-pour-replay")
     rec.cameras(obs)                      # pinhole, pose, RGB (and depth) of each camera
     rec.marks(policy.marks())
-    rec.step(k, obs, {"material/target": 12.0}, {"target": xyz}, "replay")
+    rec.step(k, obs, {"material/target": 12.0}, {"target": xyz}, "replay", policy.step_marks())
     rec.close({"success": True, "reason": "ok"})
 
 Entities: `world/cameras/<name>` (calibrated pose and pinhole; `image/rgb`, `image/depth`, 2D
 marks), `world/<mark path>` (3D marks), `world/robot/tcp` and `tcp_path`, `world/truth/<name>`
-(measured points), `joints/q<i>`, `<measurement>` scalars, `phase` text, `outcome` document.
+(measured points), `joints/q<i>`, `<measurement>` scalars, `phase` text, `outcome` document.  A
+camera on a moving base (no world pose) is logged every step at `cameras/<name>/rgb`, with the
+step's 2D marks beside it (`cameras/<name>/<mark path>`: what the policy saw in that frame) and
+the depth it read at `depth/<name>`.
 The file is written beside its path and renamed when complete: a crash leaves no torn .rrd.
 """
 
@@ -60,27 +63,34 @@ class TrialRecorder:
         for m in marks:
             self._mark(m)
 
-    def _mark(self, m) -> None:
+    def _mark(self, m, static: bool = True) -> None:
         rr, rec = self.rr, self.rec
-        image = f"world/cameras/{getattr(m, 'camera', '')}/image/{m.path}"
+        cam = getattr(m, "camera", "")
+        image = f"cameras/{cam}/{getattr(m, 'path', '')}" if cam in self._moving else \
+            f"world/cameras/{cam}/image/{getattr(m, 'path', '')}"
+        if isinstance(m, M.Depth2D):
+            rec.log(f"depth/{cam}", rr.DepthImage(np.asarray(m.depth, np.float32), meter=1.0), static=static)
+            return
         if isinstance(m, M.Cylinder):
             rec.log(f"world/{m.path}", rr.Cylinders3D(lengths=[m.height], radii=[m.radius], centers=[m.center],
-                                                      quaternions=[quat_z_to(m.axis)]), static=True)
+                                                      quaternions=[quat_z_to(m.axis)]), static=static)
         elif isinstance(m, M.Path3D):
-            rec.log(f"world/{m.path}", rr.LineStrips3D([np.asarray(m.points)]), static=True)
+            rec.log(f"world/{m.path}", rr.LineStrips3D([np.asarray(m.points)]), static=static)
         elif isinstance(m, M.Box2D):
-            rec.log(image, rr.Boxes2D(array=m.xyxy, array_format=rr.Box2DFormat.XYXY, labels=[m.label]), static=True)
+            labels = [m.label] if isinstance(m.label, str) else list(m.label)
+            rec.log(image, rr.Boxes2D(array=np.asarray(m.xyxy, float).reshape(-1, 4), array_format=rr.Box2DFormat.XYXY,
+                                      labels=labels), static=static)
         elif isinstance(m, M.Lines2D):
-            rec.log(image, rr.LineStrips2D(m.strips, colors=[m.color], radii=2.0), static=True)
+            rec.log(image, rr.LineStrips2D(m.strips, colors=[m.color], radii=2.0), static=static)
         elif isinstance(m, M.Points2D):
-            rec.log(image, rr.Points2D(m.points, radii=m.radius), static=True)
+            rec.log(image, rr.Points2D(m.points, radii=m.radius), static=static)
         elif isinstance(m, M.Text):
-            rec.log(m.path, rr.TextDocument(m.text), static=True)
+            rec.log(m.path, rr.TextDocument(m.text), static=static)
         else:
             raise TypeError(f"not a mark: {m!r}")
 
     def step(self, k: int, obs: dict, scalars: dict[str, float], points: dict[str, np.ndarray],
-             phase: str = "") -> None:
+             phase: str = "", marks: list = ()) -> None:
         rr, rec = self.rr, self.rec
         rec.set_time("step", sequence=int(k))
         for j, v in enumerate(obs[S.AGENT_POS][:S.ARM_JOINTS]):
@@ -99,6 +109,8 @@ class TrialRecorder:
             rec.log(name, rr.Scalars(float(v)))
         if phase:
             rec.log("phase", rr.TextLog(phase))
+        for m in marks:                           # this step's: logged at its time, replacing the last
+            self._mark(m, static=False)
 
     def close(self, outcome: dict) -> Path:
         self.rec.log("outcome", self.rr.TextDocument(json.dumps(outcome, default=str, indent=1)), static=True)

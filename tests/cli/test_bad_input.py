@@ -61,6 +61,7 @@ CASES = [
     (["eval", "mobile", "--detector", "{tmp}/none"], 2, "not a detector folder"),
     (["eval", "mobile", "--depth", "mono", "--depth-model", "{tmp}"], 2, "not a depth model folder"),
     (["eval", "mobile", "--depth-model", "{tmp}"], 2, "add --depth mono"),
+    (["eval", "mobile", "--record", "{tmp}", "--out", "{tmp}/m"], 2, "choose a new --record"),
     (["train", "depth", "--data", "{tmp}", "--out", "{tmp}/m"], 2, "no depth/train/*.png"),
     (["train", "depth", "--data", "{tmp}", "--steps", "0"], 2, "argument --steps"),
     (["eval", "sort", "--scene", "messy"], 2, "invalid choice"),

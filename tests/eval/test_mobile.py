@@ -25,7 +25,12 @@ def _trial(rrd=None):
 
 
 def test_a_short_trial_finds_and_lifts_its_block(tmp_path):
+    from rerun.chunk import RrdReader
+
     first = _trial(tmp_path / "trial.rrd")            # the head camera has no world pose: logged per step
-    assert (tmp_path / "trial.rrd").stat().st_size > 100_000
     states = [s for s, _ in first.report.transitions]
     assert first.metrics.lifted and states[:2] == ["NAV_REPOSITORY", "NAV_BLOCK"] and "PICK" in states, first.row()
+    entities = {str(c.entity_path) for c in RrdReader(tmp_path / "trial.rrd").stream().to_chunks()}
+    need = {"/cameras/head/rgb", "/cameras/head/detections", "/cameras/head/tags", "/depth/head",
+            "/world/truth/base_path", "/world/truth/blocks", "/outcome"}
+    assert need <= entities, need - entities

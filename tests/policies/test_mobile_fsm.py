@@ -100,6 +100,14 @@ def test_a_block_too_near_to_range_backs_the_base_away_even_off_centre_and_is_no
     assert fsm.state is State.PICK
 
 
+def test_a_block_too_close_at_the_image_edge_backs_the_base_away_as_it_turns():
+    fsm = _at(State.NAV_BLOCK)       # beside the base: in view only at the edge, below it once centred (dev seed 213)
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 20, 0.14),)), DT)
+    assert cmd.v == fsm.cfg.near_back_v < 0 and cmd.omega > 0 and fsm.state is State.NAV_BLOCK
+    cmd = fsm.step(Percept(blocks=(BlockSeen("red_cube", 300, fsm.cfg.grasp_depth + 0.1),)), DT)
+    assert cmd.v == 0 and cmd.omega < 0                       # off-centre and farther than reach: turn only
+
+
 @pytest.mark.parametrize("state", [State.NAV_REPOSITORY, State.NAV_BLOCK, State.NAV_DEPOSITION])
 def test_a_wall_ahead_backs_it_off_then_the_state_goes_on(state):
     fsm = _at(state)

@@ -23,4 +23,4 @@ lr: 0.002
 object_weight: 4.0
 seed: 0
 threads: 2
-cpu_budget_min: 50
+cpu_budget_min: 70

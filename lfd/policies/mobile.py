@@ -39,7 +39,7 @@ import numpy as np
 from lfd.envs import spec as S
 from lfd.policies.base import PolicyOptions, register_policy
 from lfd.policies.mobile_arm import Waypoint, max_reach, pick_sequence, place_sequence
-from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, State
+from lfd.policies.mobile_fsm import BlockSeen, Command, FSMConfig, MobileFSM, Percept, Recovery, State
 from lfd.policies.mobile_percepts import CONTACT_MARGIN_PX
 from lfd.sim.mobile_robot import ROBOT, MobileRobotConfig
 
@@ -196,6 +196,14 @@ class MobileFSMPolicy:
 
     def marks(self) -> list:
         return []
+
+    @property
+    def phase(self) -> str:
+        """The FSM's state and recovery, for a trial's recording."""
+        if not hasattr(self, "fsm"):
+            return ""
+        r = self.fsm.recovery
+        return self.fsm.state.name + ("" if r is Recovery.NONE else f" ({r.value})")
 
     def step_marks(self) -> list:
         """The last frame as the controller saw it, for a trial's recording: the detector's boxes

@@ -31,6 +31,6 @@ def test_a_short_trial_finds_and_lifts_its_block(tmp_path):
     states = [s for s, _ in first.report.transitions]
     assert first.metrics.lifted and states[:2] == ["NAV_REPOSITORY", "NAV_BLOCK"] and "PICK" in states, first.row()
     entities = {str(c.entity_path) for c in RrdReader(tmp_path / "trial.rrd").stream().to_chunks()}
-    need = {"/cameras/head/rgb", "/cameras/head/detections", "/cameras/head/tags", "/depth/head",
+    need = {"/cameras/head/rgb", "/cameras/head/detections", "/cameras/head/tags", "/depth/head", "/phase",
             "/world/truth/base_path", "/world/truth/blocks", "/outcome"}
     assert need <= entities, need - entities

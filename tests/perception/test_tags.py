@@ -40,8 +40,7 @@ def test_a_tag_1_to_3_m_away_is_placed_within_2_cm(dist, off, yaw):
     assert np.linalg.norm(T[:3, 3] - truth[:3, 3]) < 0.02
     R = T[:3, :3].T @ truth[:3, :3]
     angle = math.degrees(math.acos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
-    if dist <= 2.0:             # farther, a tag seen within ~8 degrees of head-on can flip its heading's sign
-        assert angle < 3.0
+    assert angle < 3.0, angle   # the upright prior: without it a tag seen near head-on far off can flip its heading
     assert found[0].reprojection_px < 0.5
 
 

@@ -12,3 +12,5 @@ CVRZS_TABLE2 = {"nut": (0.0788, 0.0694), "pen": (0.0476, 0.0370), "eraser": (0.0
 # seed 003, Table 3: pick-and-place success over 20 trials on a real Niryo Ned (rubber = eraser)
 PICK_TABLE3 = {"nut": 0.90, "pen": 0.90, "eraser": 0.70, "screw": 0.85, "screwdriver": 0.90, "spoon": 0.75,
                "glue_stick": 0.80, "usb_stick": 0.65, "lip_corrector": 0.80}
+# seed 002 (vision-only mobile pick and place), Simulations 1-2: 50 Gazebo trials each, open-loop arm
+MOBILE_SEED002 = {"rgbd": (34, 50), "mono": (23, 50)}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
 from lfd.eval.runner import Episode
 
@@ -36,3 +37,10 @@ def test_two_chunks_trials_become_one_dataset_in_trial_order(tmp_path):
     rows = json.loads((out / TRIALS_FILE).read_text())["trials"]
     assert [(r["seed"], r["episode_index"], r["steps"]) for r in rows] == [(3, 0, 12), (4, 1, 12)]
     assert np.isfinite(np.asarray(ds.hf_dataset["action"])).all()
+    from lfd.datasets.calibration import read_dataset_calibration
+    from lfd.datasets.inspect import validate_dataset
+
+    assert validate_dataset(out) == []
+    cam = read_dataset_calibration(out, 1)["head"]         # the head camera at the recorded 104 px
+    assert (cam.width, cam.height) == (104, 104) and cam.world_from_camera is None
+    assert float(cam.K[0, 2]) == pytest.approx((104 - 1) / 2, abs=1.0)

@@ -9,10 +9,11 @@
 # View seeds 60000+ are apart from every trial's seed.  The U-Net reads the image at 208 px with the
 # floor's depth from the calibrated camera (lfd.models.depth.floor_prior) and predicts the log depth
 # as a residual on it.  Embedded as lfd/assets/mobile/depth (the default of `lfd eval mobile --depth mono`).
-# Measured (eval/results/depth_arena.md, 300 held-out views): blocks 0.3-1.5 m median |error| 2.11 cm
-# (the issue's bar is 2 cm: not met), 0.1-0.3 m 1.0 cm, the wall ahead 2.7 cm.  The CPU budget ended it
-# at step 3737 of 4000 (25 min wall on 2 threads), before the one-cycle rate had fully annealed; a run
-# repeats byte for byte only when it ends on `steps`, not on the budget (process CPU time varies).
+# Measured (eval/results/depth_arena.md, 300 held-out views): blocks 0.3-1.5 m median |error| 1.90 cm
+# (the issue's bar is 2 cm), 0.1-0.3 m 0.98 cm, the wall ahead 2.5 cm; on 300 renders of fresh seeds
+# 64000+ 1.83 cm (eval/results/depth_arena_fresh.json).  4000 steps took 47.9 CPU-min (25 min wall on
+# 2 threads); the budget is a guard above it: a run repeats byte for byte when it ends on `steps`, not
+# on the budget (process CPU time varies).  At 50 CPU-min an earlier run stopped at step 3737: 2.11 cm.
 width: 12
 levels: 4
 scale: 0.5

@@ -75,4 +75,39 @@ def evaluate_depth(model: MonoDepth, roots, split: str, K: np.ndarray, base_from
     return DepthScores(blocks, float(np.mean(rel)), walls)
 
 
+def main(argv: list[str] | None = None) -> int:
+    """`python -m lfd.eval.depth_accuracy MODEL VIEWS [VIEWS ...]`: a depth model scored on view
+    folders it was not trained on, every split of them (fresh renders), as `lfd train depth` scores
+    its test split; the summary as JSON on stdout."""
+    import argparse
+    import json
+    import sys
+    from pathlib import Path
+
+    from lfd.cli.train_depth import camera
+    from lfd.errors import LfdUserError
+    from lfd.models.depth import load_depth_model
+
+    ap = argparse.ArgumentParser(prog="python -m lfd.eval.depth_accuracy", description=main.__doc__)
+    ap.add_argument("model", type=Path, help="an `lfd train depth` folder (e.g. lfd/assets/mobile/depth)")
+    ap.add_argument("views", type=Path, nargs="+", help="`lfd sim arena-views --depth` folders on fresh seeds")
+    ap.add_argument("--split", nargs="+", default=["train", "test"], help="splits to score (default both)")
+    args = ap.parse_args(argv)
+    try:
+        model = load_depth_model(args.model)
+        K, mount = camera(int(model.meta.get("image_size", 416)))
+        parts = [evaluate_depth(model, args.views, split, K, mount, progress=False) for split in args.split]
+    except (LfdUserError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    scores = DepthScores([b for p in parts for b in p.blocks], float(np.mean([p.pixel_abs_rel for p in parts])),
+                         [w for p in parts for w in p.walls])
+    print(json.dumps({"model": str(args.model), "views": [str(v) for v in args.views], "splits": args.split,
+                      **scores.summary()}, indent=1))
+    return 0
+
+
 __all__ = ["DepthScores", "evaluate_depth"]
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -57,6 +57,15 @@ def test_a_few_steps_train_a_model_that_loads_predicts_and_repeats(views, tmp_pa
     d = model.predict(rgb, K, mount)
     assert d.shape == (SIZE, SIZE) and d.dtype == np.float32 and np.isfinite(d).all()
     assert (d[0] == 0).all() and (d[-1] > 0).all()     # the sky is no return, as for the RGB-D camera
+    from lfd.eval.depth_accuracy import main as score
+
+    capsys.readouterr()
+    assert score([str(tmp_path / "a"), str(views)]) == 0                # every split of the views, as fresh renders
+    doc = json.loads(capsys.readouterr().out)
+    n = sum(len((views / "labels" / sp / f).read_text().splitlines()) for sp in ("train", "test")
+            for f in (p.name for p in (views / "labels" / sp).glob("*.txt")))
+    assert doc["splits"] == ["train", "test"] and sum(b["blocks"] for b in doc["by_distance"].values()) <= n
+    assert score([str(tmp_path), str(views)]) == 2 and "not a depth model folder" in capsys.readouterr().err
 
 
 def test_the_policy_reads_depth_from_the_network(views, tmp_path):

@@ -15,7 +15,7 @@ happened (not picked, dropped, still held) and the seed's mode (navigation, dete
 Writes OUT.md and OUT.json (default eval/results/mobile_<depth>); `--record ROOT` also writes
 every trial, success or not, as an episode of a LeRobot dataset (lfd.eval.trial_record).
 Develop on seeds below 1000; report on a fresh range you did not tune on.  About 34 CPU-s a
-trial here with RGB-D, 56 with the monocular network (2-core CPU).
+trial here with RGB-D, 60 with the monocular network (2-core CPU).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "trained by train/depth_arena.yaml)")
     p.add_argument("--arm", choices=("open", "closed"), default="closed",
                    help="open: the seed's predetermined arm poses; closed: aimed at the block's 3D position (default)")
-    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about 34 CPU-s a trial (56 with --depth mono); split by --seed"), default=3,
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "about 34 CPU-s a trial (60 with --depth mono); split by --seed"), default=3,
                    help="seeded trials (default 3)")
     p.add_argument("--seed", type=SEED, default=0, help="trial i uses seed + i (default 0)")
     p.add_argument("--block", choices=BLOCKS5, default=None,

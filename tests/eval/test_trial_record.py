@@ -1,4 +1,4 @@
-"""Evaluated trials recorded as a LeRobot dataset, from two worker processes merged in trial order."""
+"""Evaluated trials recorded as a LeRobot dataset: two chunks (as two workers write them) merged in trial order."""
 
 from __future__ import annotations
 
@@ -14,6 +14,8 @@ def test_two_chunks_trials_become_one_dataset_in_trial_order(tmp_path):
     """The two chunks run here, in turn, as two workers run them (record_trials: the same calls)."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
+    from lfd.datasets.calibration import read_dataset_calibration
+    from lfd.datasets.inspect import validate_dataset
     from lfd.eval.runner import _run_chunk
     from lfd.eval.trial_record import TRIALS_FILE, RecordSpec, _merge
     from lfd.fileio import publish
@@ -37,9 +39,6 @@ def test_two_chunks_trials_become_one_dataset_in_trial_order(tmp_path):
     rows = json.loads((out / TRIALS_FILE).read_text())["trials"]
     assert [(r["seed"], r["episode_index"], r["steps"]) for r in rows] == [(3, 0, 12), (4, 1, 12)]
     assert np.isfinite(np.asarray(ds.hf_dataset["action"])).all()
-    from lfd.datasets.calibration import read_dataset_calibration
-    from lfd.datasets.inspect import validate_dataset
-
     assert validate_dataset(out) == []
     cam = read_dataset_calibration(out, 1)["head"]         # the head camera at the recorded 104 px
     assert (cam.width, cam.height) == (104, 104) and cam.world_from_camera is None

@@ -62,8 +62,7 @@ def test_a_few_steps_train_a_model_that_loads_predicts_and_repeats(views, tmp_pa
     capsys.readouterr()
     assert score([str(tmp_path / "a"), str(views)]) == 0                # every split of the views, as fresh renders
     doc = json.loads(capsys.readouterr().out)
-    n = sum(len((views / "labels" / sp / f).read_text().splitlines()) for sp in ("train", "test")
-            for f in (p.name for p in (views / "labels" / sp).glob("*.txt")))
+    n = sum(len(f.read_text().splitlines()) for f in (views / "labels").glob("*/*.txt"))     # labelled blocks
     assert doc["splits"] == ["train", "test"] and sum(b["blocks"] for b in doc["by_distance"].values()) <= n
     assert score([str(tmp_path), str(views)]) == 2 and "not a depth model folder" in capsys.readouterr().err
 

@@ -6,6 +6,7 @@ deposition zone's tag and put it down; the seed's five-state controller (`mobile
     lfd eval mobile --depth rgbd --trials 2 --seed 0 --rerun-dir /tmp/mobile_rrd       # look at two
     lfd eval mobile --block red_cube --trials 50 --seed 3000                           # the seed's red cube
     lfd eval mobile --depth mono --trials 50 --seed 4000 --workers 2       # depth from the RGB alone (embedded net)
+    lfd eval mobile --arm open --trials 10 --seed 3000 --record datasets/mobile     # the seed's arm, recorded
 
 Trial i resets the testbed with seed S + i: the repository's block classes and places, the
 requested class (one of those there), the robot's start.  As in the seed's simulations one block

@@ -252,21 +252,28 @@ def no_bars(off: bool):
         agg.tqdm = before
 
 
-def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, progress: bool) -> dict:
-    """The shards through lerobot's aggregate_datasets, then lfd's own metadata, as the local build."""
+def aggregate(roots: list[Path], repo_ids: list[str], repo_id: str, out: Path, progress: bool) -> None:
+    """lerobot's aggregate_datasets of `roots` into `out` (the Hub off, FFmpeg's notices and,
+    with `progress` off, lerobot's bars quiet), then meta/stats.json again (`restat`)."""
+    import av
     from lerobot.datasets.aggregate import aggregate_datasets
 
-    from lfd.datasets.local import check_local, hub_offline
+    from lfd.datasets.local import hub_offline
+
+    av.logging.set_libav_level(av.logging.ERROR)   # not FFmpeg's "moving the moov atom" per file
+    with hub_offline(), no_bars(not progress):
+        aggregate_datasets(repo_ids, repo_id, roots=roots, aggr_root=out)
+    restat(out)
+
+
+def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, progress: bool) -> dict:
+    """The shards through lerobot's aggregate_datasets, then lfd's own metadata, as the local build."""
+    from lfd.datasets.local import check_local
 
     for d in dirs:
         check_local(d)
     tmp = partial_path(out)
-    import av
-
-    av.logging.set_libav_level(av.logging.ERROR)   # not FFmpeg's "moving the moov atom" per file
-    with hub_offline(), no_bars(not progress):
-        aggregate_datasets([plan["repo_id"]] * len(dirs), plan["repo_id"], roots=dirs, aggr_root=tmp)
-    restat(tmp)
+    aggregate(dirs, [plan["repo_id"]] * len(dirs), plan["repo_id"], tmp, progress)
     report = []
     for d in dirs:
         for row in json.loads((d / BUILD_FILE).read_text())["report"]:

@@ -82,12 +82,9 @@ def merge_rollouts(roots: list[str | Path], out: str | Path, progress: bool = Tr
     """Merge the rollout datasets `roots` into `out` (new or empty); returns the merged record."""
     import shutil
 
-    import av
-    from lerobot.datasets.aggregate import aggregate_datasets
-
     from lfd.datasets.calibration import write_dataset_calibration
-    from lfd.datasets.distributed import no_bars, restat
-    from lfd.datasets.local import hub_offline, repo_id_of
+    from lfd.datasets.distributed import aggregate
+    from lfd.datasets.local import repo_id_of
     from lfd.eval.rollouts import ROLLOUTS_FILE
     from lfd.fileio import check_out_dir, partial_path, publish
 
@@ -97,11 +94,8 @@ def merge_rollouts(roots: list[str | Path], out: str | Path, progress: bool = Tr
     doc, cams = _record(roots), _calibration(roots)
     repo = repo_id_of(roots[0])
     tmp = partial_path(out)
-    av.logging.set_libav_level(av.logging.ERROR)
     try:
-        with hub_offline(), no_bars(not progress):
-            aggregate_datasets([repo_id_of(r) for r in roots], repo, roots=roots, aggr_root=tmp)
-        restat(tmp)
+        aggregate(roots, [repo_id_of(r) for r in roots], repo, tmp, progress)
         (tmp / ROLLOUTS_FILE).write_text(json.dumps(doc, indent=1) + "\n")
         write_dataset_calibration(tmp, cams)
     except Exception:

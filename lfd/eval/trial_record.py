@@ -136,12 +136,8 @@ def record_chunk(spec: RecordSpec, root: Path, run) -> list:
 def _merge(spec: RecordSpec, tmp: Path, progress: bool) -> None:
     """The chunks' datasets (tmp/part_*) into tmp/all, in trial order, with their calibrations and
     trial rows (episode indices shifted to the merged set's)."""
-    import av
-    from lerobot.datasets.aggregate import aggregate_datasets
-
     from lfd.datasets.calibration import read_dataset_calibration, write_dataset_calibration
-    from lfd.datasets.distributed import no_bars, restat
-    from lfd.datasets.local import hub_offline
+    from lfd.datasets.distributed import aggregate
 
     parts = sorted(tmp.glob("part_*"))
     docs = [json.loads((p / TRIALS_FILE).read_text()) for p in parts]
@@ -151,10 +147,7 @@ def _merge(spec: RecordSpec, tmp: Path, progress: bool) -> None:
     if len(full) == 1:
         full[0].rename(tmp / "all")
     elif full:
-        av.logging.set_libav_level(av.logging.ERROR)
-        with hub_offline(), no_bars(not progress):
-            aggregate_datasets([spec.repo_id] * len(full), spec.repo_id, roots=full, aggr_root=tmp / "all")
-        restat(tmp / "all")
+        aggregate(full, [spec.repo_id] * len(full), spec.repo_id, tmp / "all", progress)
     rows, shift = [], 0
     for d, n in zip(docs, counts):
         rows += [{**x, "episode_index": None if x["episode_index"] is None else x["episode_index"] + shift}

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -10,24 +12,38 @@ from lfd.cli.main import main
 from tests.conftest import venv_tool
 
 
-@pytest.mark.slow
-def test_demo_end_to_end(tmp_path, capsys, no_network):
+def _demo_run(tmp_path, capsys, no_network) -> tuple[Path, str | None]:
+    """The output folder of `lfd demo` and what it printed.  CI runs the README's `lfd demo` just
+    before the suite and names its output in LFD_DEMO_OUT (.ci/run): that run's folder is checked
+    instead of a second, shorter run (about a minute of the suite); its printout is the CI log's."""
+    given = os.environ.get("LFD_DEMO_OUT")
+    if given:
+        from lfd.cli.demo import MARKER
+
+        assert (Path(given) / MARKER).is_file(), f"LFD_DEMO_OUT={given}: not a folder written by `lfd demo`"
+        return Path(given), None
     out = tmp_path / "demo_out"
     assert main(["demo", "--out", str(out), "--duration", "2"]) == 0          # the shortest it takes
     assert no_network == []                         # every lerobot call stays local
-    printed = capsys.readouterr().out
+    return out, capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_demo_end_to_end(tmp_path, capsys, no_network):
+    out, printed = _demo_run(tmp_path, capsys, no_network)
     assert (out / "demo" / "rgb.mp4").is_file() and (out / "dataset" / "meta" / "info.json").is_file()
-    assert str(out / "episode_0.rrd") in printed
     verify = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(out / "episode_0.rrd")], capture_output=True)
     assert verify.returncode == 0
     picks = list((out / "pick").glob("pick_*pen_*.rrd"))
-    assert len(picks) == 1 and (out / "pick" / "pick.md").is_file() and "picking the pen" in printed
+    assert len(picks) == 1 and (out / "pick" / "pick.md").is_file()
     assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(picks[0])], capture_output=True).returncode == 0
     policy = out / "policy"                          # the loop in miniature: rollouts -> lerobot-train -> a trial
-    assert "[6/6] learning from the demo" in printed and (policy / "train" / "loss.png").is_file()
-    assert (policy / "rollouts" / "meta" / "lfd_rollouts.json").is_file()
+    assert (policy / "train" / "loss.png").is_file() and (policy / "rollouts" / "meta" / "lfd_rollouts.json").is_file()
     trial, = policy.glob("pour_lerobot_*.rrd")
     assert subprocess.run([venv_tool("rerun"), "rrd", "verify", str(trial)], capture_output=True).returncode == 0
+    if printed is not None:
+        assert str(out / "episode_0.rrd") in printed and "picking the pen" in printed
+        assert "[6/6] learning from the demo" in printed
 
 
 def test_demo_replaces_its_own_earlier_output(tmp_path):

@@ -6,9 +6,11 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
 Reports the build without and with MediaPipe hands (the build's default), each as wall time
 (median and range over interleaved runs), as a ratio to the lerobot-only baseline of the same
 runs, and as CPU seconds of the main process (decoding, lerobot and its encoder threads) and of
-the extraction processes.  The baseline uses the build's encoder settings (lerobot's encoders;
-RGB AV1 unless `--video-codec h264`, depth lossless HEVC; one thread per stream); the "lerobot
-alone, h264" row writes the RGB with the other codec, for comparison.
+the extraction processes.  The baseline is lerobot encoding the frames with the build's encoder
+settings: RGB in AV1 (lerobot's default codec; "lerobot alone, h264": x264), depth lossless HEVC,
+one thread per stream.  The build copies the demo's H.264 stream by default (`--video-codec
+copy`, lfd.datasets.remux), so its RGB costs no encode; `--video-codec av1` times the build
+encoding it as the baseline does.
 
 The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after the
 imports, except in the "CLI" row: it runs `lfd dataset build` as a command, Python's start and
@@ -74,6 +76,7 @@ def hand_demo(sim_demo: Path, video: Path, out: Path) -> Path:
     with av.open(str(out / "rgb.mp4"), "w") as c:
         st = c.add_stream("h264", rate=30)
         st.width, st.height, st.pix_fmt = 640, 480, "yuv420p"
+        st.options = {"g": "10"}   # as `lfd sim record-demo` writes (so its stream is copied as the demo's)
         for f in frames[:n]:
             c.mux(st.encode(av.VideoFrame.from_ndarray(f, format="rgb24")))
         c.mux(st.encode())
@@ -93,8 +96,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
     ap.add_argument("--video-codec", default=VIDEO_CODECS[0], choices=VIDEO_CODECS,
-                    help="the RGB codec of the build and its baseline (the build's default: av1); the "
-                         "'lerobot alone, other codec' row writes the other one")
+                    help="the build's RGB codec (its default: copy, the demo's own stream); the baselines "
+                         "encode with av1 and h264")
     ap.add_argument("--hand-video", type=Path, default=HAND_VIDEO,
                     help="also time a demo whose RGB is this video's (a hand in view); '' to skip")
     args = ap.parse_args()
@@ -106,9 +109,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         record_demo(tmp / "demo", seed=1, duration=10.0)
-        (other,) = [c for c in VIDEO_CODECS if c != args.video_codec]
+        other = "h264"
         runs = {"lerobot alone": ("demo", None), f"lerobot alone, {other}": ("demo", other),
                 "without hands": ("demo", False), "with hands": ("demo", True), "CLI, with hands": ("demo", "cli")}
+        if args.video_codec != "av1":   # the build encoding its RGB as the baseline does, in the same runs
+            runs["with hands, RGB av1"] = ("demo", "av1")
         if args.hand_video and args.hand_video.is_file():
             hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
             runs |= {"hand: lerobot alone": ("hand", None), "hand: with hands": ("hand", True)}
@@ -120,10 +125,10 @@ def main() -> None:
                                     "--out", str(tmp / "ds"), "--repo-id", "bench/lfd", "--video-codec",
                                     args.video_codec], check=True, capture_output=True)
                 elif hands is None or hands == other:
-                    lerobot_only(tmp / demo, tmp / "ds", hands or args.video_codec)
+                    lerobot_only(tmp / demo, tmp / "ds", hands or "av1")
                 else:
-                    build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=hands), progress=False,
-                                  video_codec=args.video_codec)
+                    build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=bool(hands)),
+                                  progress=False, video_codec="av1" if hands == "av1" else args.video_codec)
                 wall, c1 = time.perf_counter() - t0, _cpu()
                 rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
                 shutil.rmtree(tmp / "ds")

@@ -27,7 +27,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     s = p.add_subparsers(dest="dataset_verb", metavar="DATASET_VERB")
     p.set_defaults(func=lambda a: (p.print_help(), 2)[1])
+    _register_build(s)
+    _register_rollouts(s)
+    _register_merge(s)
 
+    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
+    i.add_argument("root", type=Path)
+    i.add_argument("--json", action="store_true", help="machine-readable output")
+    i.set_defaults(func=run_info)
+
+    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
+    v.add_argument("root", type=Path)
+    v.set_defaults(func=run_validate)
+
+
+def _register_build(s: argparse._SubParsersAction) -> None:
     b = s.add_parser("build", help="demo folders / videos -> one LeRobot v3 dataset",
                      description="Extract container cylinders (RGB-D demo folders) and hand keypoints "
                      "(every input) and write a LeRobot v3 dataset through lerobot's LeRobotDataset, one "
@@ -63,25 +77,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "stops searching for a second one each frame (13 instead of 25 ms a frame here); the "
                         "feature keeps both slots")
     b.add_argument("--video-codec", default=VIDEO_CODECS[0], choices=VIDEO_CODECS,
-                   help="the RGB video's codec: av1 (lerobot's default, SVT-AV1) or h264 (x264 veryfast, CRF 23: a "
-                        "third of AV1's CPU at about the same PSNR here, files up to ~30%% larger, but its bytes "
-                        "are not always the same from build to build here; see eval/README.md)")
+                   help="RGB codec.  copy (default): the input's own H.264/HEVC/AV1 stream, not re-encoded, where "
+                        "lerobot reads it back frame for frame with key frames <= 30 apart (else av1, and the build "
+                        "says why); av1 (lerobot's, GOP 2: the fastest random access); h264 (x264 veryfast, a third "
+                        "of AV1's CPU, its bytes not always the same from build to build: eval/README.md)")
     b.add_argument("--min-valid-share", type=real(0, 1), default=0.8,
                    help="flag episodes whose valid-frame share is below this")
     b.set_defaults(func=run_build)
-
-    _register_rollouts(s)
-
-    _register_merge(s)
-
-    i = s.add_parser("info", help="features, episodes, frames, calibration and quality flags")
-    i.add_argument("root", type=Path)
-    i.add_argument("--json", action="store_true", help="machine-readable output")
-    i.set_defaults(func=run_info)
-
-    v = s.add_parser("validate", help="schema, frame counts vs videos, timestamps, finite values, calibration")
-    v.add_argument("root", type=Path)
-    v.set_defaults(func=run_validate)
 
 
 def _register_merge(s: argparse._SubParsersAction) -> None:

@@ -35,6 +35,7 @@ from lfd.datasets.extract import (EpisodeData, ExtractOptions, PartResult, assem
                                  episode_parts, extract_part)
 from lfd.datasets.features import VIDEO_CODECS, build_features, depth_encoder, rgb_encoder
 from lfd.datasets.local import save_episode_quietly
+from lfd.datasets.remux import copying_encoder, resolve_codec, settle_copied_info
 from lfd.datasets.sources import Source, open_source
 from lfd.errors import LfdUserError
 from lfd.fileio import partial_path
@@ -207,7 +208,7 @@ def _wait_for_encoder(ds, limit: int) -> None:
 class _Writer:
     """lerobot's LeRobotDataset in write mode, fed one episode at a time in input order."""
 
-    def __init__(self, sources, tmp: Path, plan: dict, progress: bool) -> None:
+    def __init__(self, sources, tmp: Path, plan: dict, progress: bool, codec: str) -> None:
         import datasets
         from lerobot.datasets.lerobot_dataset import LeRobotDataset
         from tqdm import tqdm
@@ -225,9 +226,14 @@ class _Writer:
         av.logging.set_libav_level(av.logging.ERROR)
         self.ds = LeRobotDataset.create(plan["repo_id"], fps=int(round(first.fps)), features=feats, root=tmp,
                                         use_videos=True, streaming_encoding=True, encoder_queue_maxsize=QUEUE,
-                                        rgb_encoder=rgb_encoder(plan["video_codec"]), depth_encoder=depth_encoder(),
-                                        encoder_threads=ENCODER_THREADS,
+                                        rgb_encoder=rgb_encoder("av1" if codec == "copy" else codec),
+                                        depth_encoder=depth_encoder(), encoder_threads=ENCODER_THREADS,
                                         video_backend="pyav")   # what lfd reads with; skips the torchcodec probe
+        self._copy = None
+        if codec == "copy":   # the RGB stream remuxed from each input, the depth encoded as before
+            w = self.ds.writer
+            w._streaming_encoder = self._copy = copying_encoder(w._streaming_encoder, C.OBS_IMAGE)
+            w._rgb_encoder = None   # info.json: the stream's own facts, no settings of an encoder not used
         self.plan, self.report = plan, []
         self.bar = tqdm(total=sum(s.n_frames for s in sources), unit="frame", desc="write", disable=not progress)
 
@@ -239,6 +245,8 @@ class _Writer:
         hands0 = np.zeros(len(C.HANDS_NAMES), np.float32)
         state0, action0 = np.zeros(len(C.STATE_NAMES), np.float32), np.zeros(len(C.ACTION_NAMES), np.float32)
         n = 0
+        if self._copy is not None:
+            self._copy.source = src.video
         for rgb, depth in src.frames():
             frame = {C.OBS_IMAGE: rgb, C.OBS_HANDS: hands0, "task": task}
             if src.has_depth:
@@ -264,6 +272,8 @@ class _Writer:
     def finish(self) -> list[dict]:
         self.bar.close()
         self.ds.finalize()
+        if self._copy is not None:
+            settle_copied_info(self.ds.meta.root)
         return self.report
 
     def close(self) -> None:
@@ -275,7 +285,7 @@ class _Writer:
 
 
 def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions, workers: int, progress: bool,
-               inline: bool = False):
+               inline: bool = False, codec: str = "av1"):
     """Perception runs in processes (each episode's parts in parallel, `containers` in
     `container_chunks` processes and `hands` in one; `workers` episodes at a time) while this
     process decodes the frames once more and lerobot encodes them; each episode is saved, in
@@ -312,7 +322,7 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
 
     writer = None
     try:
-        writer = _Writer(sources, tmp, plan, progress)
+        writer = _Writer(sources, tmp, plan, progress, codec)
         for src, parts in zip(sources, jobs):
             writer.episode(src, result(src, parts))
         return writer.finish()
@@ -339,7 +349,7 @@ def publish_build(tmp: Path, out: Path, plan: dict, sources: list[Source], repor
 
 def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                   workers: int = 1, resume: bool = False, opts: ExtractOptions | None = None,
-                  progress: bool = True, video_codec: str = "av1", inline: bool = False) -> dict:
+                  progress: bool = True, video_codec: str = "copy", inline: bool = False) -> dict:
     """Build (or resume) the dataset; returns the summary also written to meta/lfd_build.json.
     `video_codec`: the RGB video's, one of `features.VIDEO_CODECS` (see there for the trade);
     `inline`: extraction in this process, before the writing (no process pools; same dataset)."""
@@ -355,9 +365,12 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     plan = build_plan([s.path for s in sources], repo_id, task, opts, video_codec)
     if check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
+    codec, why = resolve_codec(sources, video_codec)
+    if why:
+        print(f"lfd: note: the RGB is encoded as AV1, not copied: {why}", file=sys.stderr)
     cache = build_cache(out, plan, resume)
     tmp = partial_path(out)
-    report = _write_all(sources, cache, tmp, plan, opts, workers, progress, inline)
-    summary = publish_build(tmp, out, plan, sources, report)
+    report = _write_all(sources, cache, tmp, plan, opts, workers, progress, inline, codec)
+    summary = publish_build(tmp, out, plan, sources, report, rgb_codec=codec, rgb_not_copied=why)
     shutil.rmtree(cache, ignore_errors=True)
     return summary

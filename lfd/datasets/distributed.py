@@ -42,6 +42,7 @@ from pathlib import Path
 
 from lfd.datasets.build import BUILD_FILE, build_cache, build_plan, check_out, check_sources, publish_build
 from lfd.datasets.extract import ExtractOptions
+from lfd.datasets.remux import resolve_codec
 from lfd.errors import LfdUserError
 from lfd.fileio import partial_path
 
@@ -259,14 +260,17 @@ def aggregate(roots: list[Path], repo_ids: list[str], repo_id: str, out: Path, p
     from lerobot.datasets.aggregate import aggregate_datasets
 
     from lfd.datasets.local import hub_offline
+    from lfd.datasets.remux import check_same_streams, settle_copied_info
 
+    check_same_streams(roots)
     av.logging.set_libav_level(av.logging.ERROR)   # not FFmpeg's "moving the moov atom" per file
     with hub_offline(), no_bars(not progress):
         aggregate_datasets(repo_ids, repo_id, roots=roots, aggr_root=out)
     restat(out)
+    settle_copied_info(out)
 
 
-def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, progress: bool) -> dict:
+def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, progress: bool, **extra) -> dict:
     """The shards through lerobot's aggregate_datasets, then lfd's own metadata, as the local build."""
     from lfd.datasets.local import check_local
 
@@ -279,12 +283,12 @@ def _merge(dirs: list[Path], out: Path, plan: dict, sources, shards_of: int, pro
         for row in json.loads((d / BUILD_FILE).read_text())["report"]:
             report.append({**row, "episode_index": len(report)})
     return publish_build(tmp, out, plan, sources, report,
-                         executor={"kind": "ray", "shards": len(dirs), "demos_per_shard": shards_of})
+                         executor={"kind": "ray", "shards": len(dirs), "demos_per_shard": shards_of}, **extra)
 
 
 def build_on_ray(demos: list[str | Path], out: str | Path, repo_id: str, task: str | None = None,
                  resume: bool = False, opts: ExtractOptions | None = None, progress: bool = True,
-                 video_codec: str = "av1", address: str | None = None, workers: int = 2,
+                 video_codec: str = "copy", address: str | None = None, workers: int = 2,
                  shard_size: int | None = None, retries: int = 2) -> dict:
     """`build_dataset`'s dataset, built on Ray (see the module's docstring); returns its summary."""
     if not demos:
@@ -305,11 +309,14 @@ def build_on_ray(demos: list[str | Path], out: str | Path, repo_id: str, task: s
             raise LfdUserError(f"{bad[0]}{more}; demos must be on a path every Ray node sees (or file:// URLs of one)")
         sources = [s for s, _ in opened]
         check_sources(sources)
+        codec, why = resolve_codec(sources, video_codec)   # one for all shards: their videos are concatenated
+        if why:
+            print(f"lfd: note: the RGB is encoded as AV1, not copied: {why}", file=sys.stderr)
         cache = build_cache(out, plan, resume)
         shards = _layout(cache, demos, shard_size or auto_shard_size(len(demos), int(ray.cluster_resources().get("CPU", 1))))
         shard_size = len(shards[0])
         dirs = [cache / f"shard_{k:05d}" for k in range(len(shards))]
-        job = {"repo_id": repo_id, "task": task, "opts": opts, "video_codec": video_codec}
+        job = {"repo_id": repo_id, "task": task, "opts": opts, "video_codec": codec}
         failed = _run_shards(ray, shards, dirs, job, retries, progress)
         if failed:
             more = f"; {len(failed) - 1} more in the log above" if len(failed) > 1 else ""
@@ -317,7 +324,7 @@ def build_on_ray(demos: list[str | Path], out: str | Path, repo_id: str, task: s
                 print(f"lfd: shard failed: {line}", file=sys.stderr)
             raise LfdUserError(f"{len(failed)} of {len(shards)} shards failed: {failed[0]}{more}; fix them and "
                                f"rerun with --resume (the {len(shards) - len(failed)} built are kept in {cache})")
-        summary = _merge(dirs, out, plan, sources, shard_size, progress)
+        summary = _merge(dirs, out, plan, sources, shard_size, progress, rgb_codec=codec, rgb_not_copied=why)
     finally:
         shutdown()
     shutil.rmtree(cache, ignore_errors=True)

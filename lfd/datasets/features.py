@@ -2,7 +2,7 @@
 
 | key | shape | present when | content |
 |---|---|---|---|
-| `observation.images.front` | (H, W, 3) video | always | the RGB camera (AV1, lerobot's default; H.264 with `--video-codec h264`) |
+| `observation.images.front` | (H, W, 3) video | always | the RGB camera: the input's stream copied where it can be (`--video-codec copy`), else AV1 (lerobot's default); AV1 or H.264 on request |
 | `observation.depth.front` | (H, W, 1) video, `info.is_depth_map` | demo folders | depth, through lerobot's depth encoder (12-bit log quantisation, HEVC lossless); lerobot reads it back in millimetres |
 | `observation.state` | (18,) | demo folders | source then target cylinder: centre (m, world), axis (unit, world), radius (m), height (m), valid (0/1) |
 | `action` | (6,) | demo folders | source motion from frame t to t+1: displacement (m) and rotation vector (rad), world frame |
@@ -32,12 +32,14 @@ def build_features(width: int, height: int, has_depth: bool) -> dict:
     return feats
 
 
-VIDEO_CODECS = ("av1", "h264")
-"""RGB video codecs for `--video-codec`, both lerobot encoder settings (`RGBEncoderConfig`), GOP 2 as
+VIDEO_CODECS = ("copy", "av1", "h264")
+"""RGB video codecs for `--video-codec`.  `copy` (the default): the input's stream as it is, where
+lerobot can read it back frame for frame and fast enough to train on, else `av1`
+(`lfd.datasets.remux` says when).  The others are lerobot encoder settings (`RGBEncoderConfig`), GOP 2 as
 lerobot's default (random access for training).  300 frames, one encoder thread
 (`eval/bench/bench_codecs.py`, table in eval/README.md):
 
-- `av1` (default, lerobot's): SVT-AV1 preset 12, CRF 30.  640x480 sim: 2.5 CPU-s to encode,
+- `av1` (lerobot's default): SVT-AV1 preset 12, CRF 30.  640x480 sim: 2.5 CPU-s to encode,
   0.78 MB, PSNR 41.7 dB; 1280x720 real hand video: 8.6 CPU-s, 2.32 MB, 43.4 dB, 2.5 CPU-s to
   decode.
 - `h264`: x264 `veryfast`, CRF 23.  Sim: 0.8 CPU-s, 0.64 MB, 40.9 dB; real: 3.0 CPU-s, 2.98 MB,

@@ -19,6 +19,7 @@ import numpy as np
 from lfd import constants as C
 from lfd.errors import LfdUserError
 from lfd.geometry.camera import Camera
+from lfd.datasets.remux import StreamFacts, stream_facts
 from lfd.perception.frames import decode_rgb, iter_frames, read_camera, read_meta
 
 VIDEO_SUFFIXES = {".mp4", ".mov", ".mkv", ".avi", ".webm", ".m4v"}
@@ -57,6 +58,11 @@ class Source:
     fps: float
     calibration: Camera | None
     task: str | None
+    stream: StreamFacts | None = None   # the RGB stream's packets: can it be copied (lfd.datasets.remux)
+
+    def __post_init__(self) -> None:
+        if self.stream is None:
+            self.stream = stream_facts(self.video, int(round(self.fps)))
 
     @property
     def video(self) -> Path:

@@ -26,7 +26,7 @@ SETTLE_S = 1.0   # material settles in the source before frame 0
 
 
 class _VideoWriter:
-    """H.264 (yuv420p, CRF 16) through PyAV's bundled FFmpeg; one thread for byte-identical output."""
+    """H.264 (yuv420p, CRF 16, a key frame every 10 frames) through PyAV's bundled FFmpeg; one thread for byte-identical output."""
 
     def __init__(self, path: Path, width: int, height: int, fps: int) -> None:
         import av
@@ -34,7 +34,7 @@ class _VideoWriter:
         self._c = av.open(str(path), "w")
         self._s = self._c.add_stream("libx264", rate=fps)
         self._s.width, self._s.height, self._s.pix_fmt = width, height, "yuv420p"
-        self._s.options = {"crf": "16", "preset": "veryfast"}
+        self._s.options = {"crf": "16", "preset": "veryfast", "g": "10"}   # GOP 10: copied into datasets (lfd.datasets.remux)
         self._s.codec_context.thread_count = 1
         self._av = av
 

@@ -74,6 +74,6 @@ def test_unknown_video_codec(sim_demo, tmp_path):
     from lfd.datasets.build import build_dataset
     from lfd.errors import LfdUserError
 
-    with pytest.raises(LfdUserError, match="--video-codec vp9: choose one of av1, h264"):
+    with pytest.raises(LfdUserError, match="--video-codec vp9: choose one of copy, av1, h264"):
         build_dataset([sim_demo], tmp_path / "ds", "t/x", video_codec="vp9")
     _nothing_written(tmp_path / "ds")

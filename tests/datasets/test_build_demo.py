@@ -78,31 +78,43 @@ def _psnr(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
-    """RGB: AV1 (lerobot's default) by default, H.264 on request, both close to the demo's frames
-    and with the same extracted features; depth: lossless on lerobot's 12-bit quantisation."""
+    """RGB: the demo's own H.264 stream copied by default (every frame as the demo decodes it),
+    AV1 (lerobot's default) and H.264 encoded on request, close to the demo's frames; the same
+    extracted features and stats whatever the codec; depth: lossless on lerobot's 12-bit quantisation."""
     from lerobot.datasets.depth_utils import dequantize_depth, quantize_depth
 
     from lfd.datasets.features import depth_encoder
     from lfd.datasets.sources import open_source
 
-    h264 = tmp_path / "h264"
-    build_dataset(small_demos[:1], h264, "t/pour", opts=NO_HANDS, progress=False, video_codec="h264")
+    roots = {"copy": built[0]}
+    for codec in ("av1", "h264"):
+        roots[codec] = tmp_path / codec
+        build_dataset(small_demos[:1], roots[codec], "t/pour", opts=NO_HANDS, progress=False, video_codec=codec)
     src = list(open_source(small_demos[0]).frames())
     de = depth_encoder()
     q = dict(depth_min=de.depth_min, depth_max=de.depth_max, shift=de.shift, use_log=de.use_log)
-    for root, codec in ((built[0], "av1"), (h264, "h264")):
+    for codec, root in roots.items():
         ds = LeRobotDataset("t/pour", root=root, video_backend="pyav")
-        assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == codec
+        assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == ("h264" if codec == "copy" else codec)
         for i in (0, 7, len(src) - 1):
             item = ds[i]
             rgb = (item[C.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round()
-            assert _psnr(rgb, src[i][0]) > 35.0, (codec, i)
+            if codec == "copy":
+                np.testing.assert_array_equal(rgb, src[i][0])
+            else:
+                assert _psnr(rgb, src[i][0]) > 35.0, (codec, i)
             want = dequantize_depth(quantize_depth(src[i][1][..., None], video_backend=None, **q), **q,
                                     output_tensor=False, output_channel_last=True)
             np.testing.assert_array_equal(item[C.OBS_DEPTH].numpy()[0], want[..., 0])
-    ep = _col(LeRobotDataset("t/pour", root=h264, video_backend="pyav"), C.OBS_STATE)
-    np.testing.assert_array_equal(ep, _col(LeRobotDataset("t/pour", root=built[0], video_backend="pyav"),
-                                           C.OBS_STATE)[:len(ep)])
+        ep = _col(ds, C.OBS_STATE)
+        np.testing.assert_array_equal(ep, _col(LeRobotDataset("t/pour", root=built[0], video_backend="pyav"),
+                                               C.OBS_STATE)[:len(ep)])
+    assert built[1]["rgb_codec"] == "copy" and built[1]["rgb_not_copied"] is None
+    from lfd.datasets.remux import check_same_streams
+    from lfd.errors import LfdUserError
+
+    with pytest.raises(LfdUserError, match="rebuild both with the same --video-codec"):
+        check_same_streams([built[0], roots["av1"]])   # one file cannot hold H.264 and AV1 episodes
 
 
 @pytest.mark.slow

@@ -29,6 +29,7 @@ def test_short_video_values_equal_extraction(short_video, tmp_path):
     item = ds[5]
     assert item[C.OBS_IMAGE].shape == (3, 360, 640) and item["task"] == "open the hand"
     assert C.OBS_STATE not in ds.meta.features  # no depth: no container state
+    assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == "h264"   # the clip's own stream, copied
     assert validate_dataset(out) == []
 
 
@@ -58,6 +59,8 @@ def test_real_hand_video_and_its_rerun_file(real_clip, tmp_path):
     out = tmp_path / "ds"
     s = build_dataset([real_clip], out, "t/hand", progress=False)
     assert s["frames"] == n and s["report"][0]["hands_found_share"] >= 0.95
+    # its first 150 packets in decoding order leave gaps in the frame times (B-frames): encoded, and said
+    assert s["rgb_codec"] == "av1" and "off the constant frame rate" in s["rgb_not_copied"]
     rrd = tmp_path / "ep0.rrd"
     assert log_episode(out, 0, save=rrd) == n
     rerun = subprocess.run([venv_tool("rerun"), "rrd", "verify", str(rrd)], capture_output=True, text=True)

@@ -108,6 +108,24 @@ def _lower_priority(nice: int) -> None:
         pass
 
 
+def _one_blas_thread():
+    """The BLAS on one thread in extraction: the processes are the parallelism, and per frame the
+    arrays are small, so a second BLAS thread only spins (container perception of 150 frames:
+    3.4 CPU-s instead of 3.6, and no slower).  Set in each extraction process as it starts, and
+    around the inline extraction, so that every executor computes with the same thread count.
+    (OpenCV's threads stay: its `setNumThreads` hangs in a forked child whose parent used them.)
+    Returns what puts the previous count back."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1, user_api="blas").restore_original_limits
+
+
+def _extraction_process(nice: int) -> None:
+    _one_blas_thread()
+    if nice:
+        _lower_priority(nice)
+
+
 def _observe(args: tuple[Source, ExtractOptions, int, int]):
     from lfd.datasets.containers import observe_containers
 
@@ -294,13 +312,13 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
     todo = [(s, p, f) for s, parts in zip(sources, jobs) for p, f in parts.items() if not f.exists()]
     chunked = [(s, f) for s, p, f in todo if p == "containers"]
     single = [(s, p, f) for s, p, f in todo if p != "containers"]
-    pools = []
+    pools, restore = [], (_one_blas_thread() if inline else lambda: None)
 
     def pool(n: int, nice: int = 0) -> ProcessPoolExecutor | _Inline:
         if inline:
             return _Inline()
         pools.append(ProcessPoolExecutor(max_workers=n, mp_context=_mp_context(),
-                                         initializer=_lower_priority if nice else None, initargs=(nice,) if nice else ()))
+                                         initializer=_extraction_process, initargs=(nice,)))
         return pools[-1]
 
     pending = {}
@@ -331,6 +349,7 @@ def _write_all(sources, cache: Path, tmp: Path, plan: dict, opts: ExtractOptions
             writer.close()
         for p in pools:
             p.shutdown(cancel_futures=True)
+        restore()
 
 
 def publish_build(tmp: Path, out: Path, plan: dict, sources: list[Source], report: list[dict], **extra) -> dict:

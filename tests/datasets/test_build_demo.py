@@ -125,7 +125,8 @@ def test_resume_after_kill_9_equals_uninterrupted(built, small_demos, tmp_path):
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     cache = tmp_path / "ds.lfd-build"
     deadline = time.time() + 300
-    while not list(cache.glob("episode_000001.*.npz")) and proc.poll() is None and time.time() < deadline:
+    # killed as the first episode's part lands: the chunks of the next are running by then, the last's not yet
+    while not list(cache.glob("episode_000000.*.npz")) and proc.poll() is None and time.time() < deadline:
         time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from lfd.policies.mobile_percepts import block_depth, tags_seen, wall_ahead
-from lfd.sim.arena import HALF, make_arena, testbed_zones
+from lfd.sim.arena import HALF, make_arena
+from lfd.sim.arena import testbed_zones as zones   # not a name pytest collects as a test
 from lfd.sim.mobile_robot import ROBOT, camera_up
 from lfd.sim.render import CameraRenderer
 
-REPOSITORY_Y = testbed_zones()["repository"].centre[1]      # its tag hangs on the +x wall there
+REPOSITORY_Y = zones()["repository"].centre[1]      # its tag hangs on the +x wall there
 
 
 def _frame(start, noise: bool):

@@ -81,7 +81,8 @@ def copy_problem(facts: list[StreamFacts]) -> str | None:
         elif f.worst_time_error_s > TOLERANCE_S:
             why = f"frame times off the constant frame rate by up to {1000 * f.worst_time_error_s:.1f} ms"
         elif f.max_gop > MAX_COPY_GOP:
-            why = f"a key frame only every {f.max_gop} frames (copied up to {MAX_COPY_GOP}: random access to train on)"
+            why = (f"key frames up to {f.max_gop} frames apart (copied only when <= {MAX_COPY_GOP}: training reads "
+                   "frames at random, each from the key frame before it)")
         elif (f.codec, f.extradata) != (ref.codec, ref.extradata):
             why = f"codec parameters differ from {ref.path}'s (one video file holds every episode)"
         if why:

@@ -49,6 +49,6 @@ def test_what_lerobot_could_not_read_back_or_train_on_is_encoded(tmp_path, kind)
            "fps": lambda p: _video(p, fps=Fraction(30000, 1001)),        # 29.97 fps, stored by lerobot as 30
            "params": lambda p: _video(p, pix_fmt="yuv444p")}[kind](tmp_path / "bad.mp4")
     why = copy_problem([stream_facts(ok, 30), stream_facts(bad, 30)])
-    want = {"gop": f"a key frame only every {MAX_COPY_GOP + 10} frames", "rate": "off the constant frame rate",
+    want = {"gop": f"key frames up to {MAX_COPY_GOP + 10} frames apart", "rate": "off the constant frame rate",
             "fps": "off the constant frame rate", "params": "pixel format yuv444p"}[kind]
     assert why is not None and why.startswith(str(tmp_path / "bad.mp4")) and want in why, why

@@ -205,7 +205,8 @@ def run_info(args) -> int:
         return 0
     print(f"{info['root']} ({info['repo_id']}): {info['episodes']} episodes, {info['frames']} frames at {info['fps']} fps")
     for k, v in info["features"].items():
-        print(f"  {k:28s} {v['dtype']:8s} {tuple(v['shape'])}")
+        kind = f"{v['dtype']} ({v['codec']})" if v.get("codec") else v["dtype"]
+        print(f"  {k:28s} {kind:13s} {tuple(v['shape'])}")
     print(f"  calibration: {'meta/lfd_calibration.json' if info['calibration'] else 'missing'}")
     print(f"  flagged episodes: {info['flagged_episodes'] or 'none'}")
     return 0

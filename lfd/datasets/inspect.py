@@ -26,6 +26,9 @@ def dataset_info(root: str | Path) -> dict:
     root = Path(root)
     ds = _load(root)
     feats = {k: {"dtype": v["dtype"], "shape": list(v["shape"])} for k, v in ds.meta.features.items()}
+    for k, v in ds.meta.features.items():
+        if v["dtype"] == "video":   # h264 where the build copied the input's stream
+            feats[k]["codec"] = (v.get("info") or {}).get("video.codec")
     quality = json.loads((root / C.QC_FILE).read_text()) if (root / C.QC_FILE).is_file() else []
     return {"root": str(root), "repo_id": ds.repo_id, "fps": ds.fps, "episodes": ds.meta.total_episodes,
             "frames": ds.meta.total_frames, "features": feats,

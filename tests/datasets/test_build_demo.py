@@ -84,6 +84,7 @@ def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
     from lerobot.datasets.depth_utils import dequantize_depth, quantize_depth
 
     from lfd.datasets.features import depth_encoder
+    from lfd.datasets.inspect import dataset_info
     from lfd.datasets.sources import open_source
 
     roots = {"copy": built[0]}
@@ -96,6 +97,7 @@ def test_video_codecs_keep_the_frames(built, small_demos, tmp_path):
     for codec, root in roots.items():
         ds = LeRobotDataset("t/pour", root=root, video_backend="pyav")
         assert ds.meta.features[C.OBS_IMAGE]["info"]["video.codec"] == ("h264" if codec == "copy" else codec)
+        assert dataset_info(root)["features"][C.OBS_IMAGE]["codec"] == ("h264" if codec == "copy" else codec)
         for i in (0, 7, len(src) - 1):
             item = ds[i]
             rgb = (item[C.OBS_IMAGE].permute(1, 2, 0).numpy() * 255).round()

@@ -17,7 +17,8 @@ stream is copied only where lerobot then reads it back frame for frame and fast 
   144 ms per random frame against 6.3 ms for lerobot's AV1 (GOP 2), 14 ms with GOP 10 (what `lfd
   sim record-demo` writes) and 20 ms with GOP 30 (`eval/README.md`, "Dataset build").
 
-Anything else is encoded with AV1, lerobot's default, and the build's report says why.  The copy
+Anything else is encoded with AV1, lerobot's default, and the build says why (a note, and
+`rgb_not_copied` in meta/lfd_build.json).  The copy
 is checked after the remux: as many packets as frames were written and the duration lerobot
 reads (its episode's `to_timestamp`) theirs, or the build stops.
 Stats of the RGB frames are lerobot's own (its `RunningQuantileStats` on the same downsampled
@@ -100,9 +101,12 @@ def resolve_codec(sources, requested: str) -> tuple[str, str | None]:
 
 
 def remux(src: Path, dst: Path) -> int:
-    """The video stream of `src` into an MP4 at `dst`, packets as they are; returns their count."""
+    """The video stream of `src` into an MP4 at `dst`, packets as they are but for their times,
+    which start at 0; returns their count."""
     import av
 
+    with av.open(str(src)) as i:   # the first frame's time: lerobot reads frame k at k / fps from 0
+        first = min((p.pts for p in i.demux(i.streams.video[0]) if p.pts is not None), default=0)
     n = 0
     with av.open(str(src)) as i, av.open(str(dst), "w", format="mp4") as o:
         s = i.streams.video[0]
@@ -114,6 +118,7 @@ def remux(src: Path, dst: Path) -> int:
                 continue
             if not p.duration:   # else MP4 gives the last frame no duration and decoders drop it
                 p.duration = step
+            p.pts, p.dts = p.pts - first, p.dts - first
             p.stream = out
             o.mux(p)
             n += 1

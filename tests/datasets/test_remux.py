@@ -41,6 +41,17 @@ def test_a_short_gop_constant_rate_h264_is_copied_packet_for_packet(tmp_path):
         np.testing.assert_array_equal(x, y)
 
 
+def test_a_stream_that_starts_late_is_copied_to_start_at_0(tmp_path):
+    import av
+
+    late = _video(tmp_path / "late.mp4", times=[0.5 + i / 30 for i in range(40)])
+    assert copy_problem([stream_facts(late, 30)]) is None
+    remux(late, tmp_path / "copy.mp4")
+    with av.open(str(tmp_path / "copy.mp4")) as c:
+        times = [float(f.time) for f in c.decode(video=0)]
+    np.testing.assert_allclose(times, np.arange(40) / 30, atol=1e-4)   # where lerobot looks for frame k
+
+
 @pytest.mark.parametrize("kind", ["gop", "rate", "fps", "params"])
 def test_what_lerobot_could_not_read_back_or_train_on_is_encoded(tmp_path, kind):
     ok = _video(tmp_path / "ok.mp4")

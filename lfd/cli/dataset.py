@@ -145,7 +145,8 @@ def run_build(args) -> int:
     else:
         s = build_dataset(args.demos, args.out, args.repo_id, task=args.task, workers=args.workers,
                           resume=args.resume, opts=opts, video_codec=args.video_codec)
-    rgb = {"copy": "the inputs' own stream, copied", "av1": "AV1", "h264": "H.264"}.get(s.get("rgb_codec"), "?")
+    codec = s.get("rgb_codec", s["plan"]["video_codec"])   # a build from before `copy` does not say
+    rgb = {"copy": "the inputs' own stream, copied", "av1": "AV1", "h264": "H.264"}[codec]
     print(f"dataset {args.out}: {s['episodes']} episodes, {s['frames']} frames; RGB video: {rgb}")
     for r in s["report"]:
         flag = "  FLAGGED" if r.get("flagged") else ""

@@ -385,8 +385,6 @@ def build_dataset(demos: list[str | Path], out: str | Path, repo_id: str, task: 
     if check_out(out, plan):
         return json.loads((out / BUILD_FILE).read_text())
     codec, why = resolve_codec(sources, video_codec)
-    if why:
-        print(f"lfd: note: the RGB is encoded as AV1, not copied: {why}", file=sys.stderr)
     cache = build_cache(out, plan, resume)
     tmp = partial_path(out)
     report = _write_all(sources, cache, tmp, plan, opts, workers, progress, inline, codec)

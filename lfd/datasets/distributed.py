@@ -310,8 +310,6 @@ def build_on_ray(demos: list[str | Path], out: str | Path, repo_id: str, task: s
         sources = [s for s, _ in opened]
         check_sources(sources)
         codec, why = resolve_codec(sources, video_codec)   # one for all shards: their videos are concatenated
-        if why:
-            print(f"lfd: note: the RGB is encoded as AV1, not copied: {why}", file=sys.stderr)
         cache = build_cache(out, plan, resume)
         shards = _layout(cache, demos, shard_size or auto_shard_size(len(demos), int(ray.cluster_resources().get("CPU", 1))))
         shard_size = len(shards[0])

@@ -28,6 +28,7 @@ frames its encoder thread would have seen), so `meta/stats.json` is as with an e
 from __future__ import annotations
 
 import queue
+import sys
 import tempfile
 import threading
 from dataclasses import dataclass
@@ -64,7 +65,7 @@ def stream_facts(video: Path, fps: int) -> StreamFacts:
         err = max((abs(float((pts - first) * tb) - i / fps) for i, (pts, _) in enumerate(pk)), default=0.0)
         keys = [i for i, (_, key) in enumerate(pk) if key] + [len(pk)]
         gop = max((b - a for a, b in zip(keys, keys[1:])), default=len(pk))
-        if not keys or keys[0] != 0:
+        if keys[0] != 0:
             gop = len(pk)   # no key frame first: nothing before the first key frame can be decoded
         return StreamFacts(Path(video), s.codec_context.name, s.codec_context.format.name if s.codec_context.format
                            else "", bytes(s.codec_context.extradata or b""), len(pk), gop, err)
@@ -93,10 +94,12 @@ def copy_problem(facts: list[StreamFacts]) -> str | None:
 
 def resolve_codec(sources, requested: str) -> tuple[str, str | None]:
     """The RGB codec a build of `sources` (`Source`s) writes for `--video-codec requested`, and
-    why a requested copy became AV1 (None when it did not)."""
+    why a requested copy became AV1 (None when it did not; else also said on stderr)."""
     if requested != "copy":
         return requested, None
     why = copy_problem([s.stream for s in sources])
+    if why:
+        print(f"lfd: note: the RGB is encoded as AV1, not copied: {why}", file=sys.stderr)
     return ("av1", why) if why else ("copy", None)
 
 

@@ -22,7 +22,8 @@ def chunk_range(n_frames: int, k: int, chunks: int) -> tuple[int, int]:
 def _perception(src, opts):
     from lfd.perception.pipeline import ContainerPerception
 
-    return ContainerPerception(src.calibration, prompt=opts.prompt, source_dir=src.path)
+    # the state holds the surface fit only: no enclosing cylinders
+    return ContainerPerception(src.calibration, prompt=opts.prompt, source_dir=src.path, enclosing=False)
 
 
 def observe_containers(src, opts, k: int = 0, chunks: int = 1):

@@ -538,22 +538,31 @@ def _slice_circle(xy: np.ndarray, min_scale: float = 5e-4) -> tuple[np.ndarray, 
     return c, r, float(w.sum()), scale
 
 
+def _group_medians(b: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per group of integer labels `b`: the groups (ascending), their sizes, np.median of their
+    `x` (bit for bit: the middle value or the mean of the two) and the position of each element's
+    group.  One sort for all groups, where a loop of np.median costs ~20 us a call."""
+    order = np.lexsort((x, b))
+    bs, xs = b[order], x[order]
+    starts = np.flatnonzero(np.r_[True, bs[1:] != bs[:-1]])
+    counts = np.diff(np.r_[starts, len(bs)])
+    med = (xs[starts + (counts - 1) // 2] + xs[starts + counts // 2]) / 2
+    return bs[starts], counts, med, np.searchsorted(bs[starts], b)
+
+
 def _radius_steps(XT, q, a, min_tol: float, thick: float, min_slice: int) -> bool:
     """Whether the median radial distance of slices along the axis departs from a line (in the
     slice's position) by more than the slices' spread (at least `min_tol`)."""
     _, d, h = _radial_T(XT, q, a)
     b = np.floor((h - h.min()) / thick).astype(np.int64)
-    idx, meds, mads, ns = [], [], [], []
-    for j in np.unique(b):
-        dj = d[b == j]
-        if len(dj) >= min_slice:
-            m = float(np.median(dj))
-            idx.append(j), meds.append(m), mads.append(float(np.median(np.abs(dj - m)))), ns.append(len(dj))
-    if len(idx) < 4:
+    groups, ns, meds, at = _group_medians(b, d)
+    _, _, mads, _ = _group_medians(b, np.abs(d - meds[at]))
+    full = ns >= min_slice
+    if np.count_nonzero(full) < 4:
         return False
-    x, meds = np.array(idx, float), np.array(meds)
+    x, meds, ns = groups[full].astype(float), meds[full], ns[full]
     line = np.polyval(np.polyfit(x, meds, 1, w=np.sqrt(ns)), x)
-    return bool(np.abs(meds - line).max() > max(1.4826 * float(np.median(mads)), min_tol))
+    return bool(np.abs(meds - line).max() > max(1.4826 * float(np.median(mads[full])), min_tol))
 
 
 def _body_of_revolution(XT, q, a, min_tol: float = 0.002, thick: float = 0.01, min_slice: int = 30,

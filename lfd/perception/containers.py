@@ -103,20 +103,24 @@ def snap_base_to_table(cyl: Cylinder, table: Plane, snap: float, max_tilt_deg: f
     return replace(cyl, center=center, height=new_h, radius=float(radius))
 
 
-def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg) -> tuple[Cylinder, Cylinder]:
-    """Both cylinders; the surface fit uses points[sub] with their `normals`."""
+def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg,
+          enclosing: bool = True) -> tuple[Cylinder, Cylinder | None]:
+    """Both cylinders (the enclosing one None unless `enclosing`); the surface fit uses
+    points[sub] with their `normals`."""
     f = cfg.fit
     surface = fit_surface_cylinder(points[sub], normals, min_scale=f.min_scale,
                                    max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
     many = points[_subsample(len(points), f.max_points_enclosing)]
     surface = with_extent_of(surface, many)
-    enclosing = fit_enclosing_cylinder(many, axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
-    return surface, enclosing
+    if not enclosing:
+        return surface, None
+    return surface, fit_enclosing_cylinder(many, axis_hint=surface.axis, max_tilt=np.radians(f.max_enclosing_tilt_deg))
 
 
 def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: PerceptionConfig,
-                      table: Plane | None) -> ContainerObservation | None:
-    """The observation of one component, or None when it is too small to be a container."""
+                      table: Plane | None, enclosing: bool = True) -> ContainerObservation | None:
+    """The observation of one component, or None when it is too small to be a container; its
+    enclosing cylinder None unless `enclosing`."""
     H, W = frame.depth.shape
     f, c = cfg.fit, cfg.components
     m = f.normal_step + 2                         # margin for the normal stencil and the ring
@@ -146,23 +150,23 @@ def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: Percep
     sub = _subsample(len(pts), f.max_points)
     normals = depth_normals(depth, camera.K, f.normal_step, c.depth_edge, offset=(y0, x0), at=(v[sub] - y0, u[sub] - x0))
     try:
-        surface, enclosing = _fits(pts, sub, normals, cfg)
+        surface, enc = _fits(pts, sub, normals, cfg, enclosing)
     except DegeneratePointsError as exc:
         obs.reason = f"no cylinder: {exc}"
         return obs
     if table is not None:
         surface = snap_base_to_table(surface, table, cfg.segmenter.depth.min_height + f.snap_margin)
     if T is not None:
-        surface, enclosing = surface.transformed(T), enclosing.transformed(T)
-    obs.surface, obs.enclosing, obs.valid, obs.reason = surface, enclosing, True, "ok"
+        surface, enc = surface.transformed(T), enc and enc.transformed(T)
+    obs.surface, obs.enclosing, obs.valid, obs.reason = surface, enc, True, "ok"
     return obs
 
 
 def observe_frame(frame: Frame, components: list[Component], camera: Camera, cfg: PerceptionConfig,
-                  table: Plane | None) -> list[ContainerObservation]:
+                  table: Plane | None, enclosing: bool = True) -> list[ContainerObservation]:
     out = []
     for comp in components:
-        obs = observe_component(frame, comp, camera, cfg, table)
+        obs = observe_component(frame, comp, camera, cfg, table, enclosing)
         if obs is not None:
             out.append(obs)
     return out

@@ -132,8 +132,10 @@ def _plane_to(T: np.ndarray | None, plane: Plane | None) -> Plane | None:
 
 class ContainerPerception:
     def __init__(self, camera: Camera, cfg: PerceptionConfig | None = None,
-                 prompt: str | None = None, source_dir: str | Path | None = None) -> None:
-        self.camera, self.cfg = camera, cfg or PerceptionConfig()
+                 prompt: str | None = None, source_dir: str | Path | None = None, enclosing: bool = True) -> None:
+        """`enclosing=False` skips the minimal enclosing cylinder (its series stay NaN): ~20 % of
+        the fits' time, for callers that use the surface fit only (a dataset's state)."""
+        self.camera, self.cfg, self.enclosing = camera, cfg or PerceptionConfig(), enclosing
         self.prompt = prompt or self.cfg.prompt
         seg = self.cfg.segmenter
         self.segmenter = SEGMENTERS.get(seg.backend)(seg, camera, None if source_dir is None else Path(source_dir))
@@ -193,7 +195,7 @@ class ContainerPerception:
         labels = self.segmenter.segment(frame, self.prompt)
         comps = label_components(labels, c.min_area_px, frame.depth, c.depth_edge, c.morph_open_px,
                                  frame.rgb, c.merge_color_distance)
-        return [o for o in observe_frame(frame, comps, self.camera, self.cfg, self.table)
+        return [o for o in observe_frame(frame, comps, self.camera, self.cfg, self.table, self.enclosing)
                 if np.all(np.isfinite(o.centroid))]
 
     def track(self, index: int, obs: list[ContainerObservation]) -> list[tuple[int, ContainerObservation]]:
@@ -237,7 +239,8 @@ class ContainerPerception:
         surface = CylinderSeries.from_cylinders([o.surface if o is not None and o.valid else None for o in get])
         enclosing = CylinderSeries.from_cylinders([o.enclosing if o is not None and o.valid else None for o in get])
         surface.axis = orient_axes(surface.axis, reference=up, valid=valid)   # continuous signs
-        enclosing.axis = orient_axes(enclosing.axis, reference=up, valid=valid)
+        if self.enclosing:
+            enclosing.axis = orient_axes(enclosing.axis, reference=up, valid=valid)
         sm = self.cfg.smoothing
         traj = trajectory(surface.center, surface.axis, valid, self.camera.fps, sm.window, sm.polyorder, up)
         return ContainerTrack(tid, "other", valid, reason, surface, enclosing,

@@ -5,6 +5,7 @@ import pytest
 
 from lfd.geometry.cylinder import (
     Cylinder,
+    _group_medians,
     DegeneratePointsError,
     dense_extent,
     fit_enclosing_cylinder,
@@ -161,3 +162,15 @@ def test_transformed_moves_axis_and_centre():
     T[:3, 3] = [0, 0, 0.5]
     m = c.transformed(T)
     assert np.allclose(m.center, [0, 1, 0.5]) and np.allclose(m.axis, [0, 0, 1]) and m.radius == 0.04
+
+
+def test_group_medians_are_numpys_median_of_each_group_bit_for_bit():
+    rng = np.random.default_rng(3)
+    b = rng.integers(0, 12, 999)
+    b[b == 5] = 4                                   # a missing group, odd and even sizes
+    x = rng.normal(size=999)
+    groups, counts, med, at = _group_medians(b, x)
+    assert list(groups) == sorted(set(b)) and counts.sum() == len(b)
+    for g, n, m in zip(groups, counts, med):
+        assert n == np.count_nonzero(b == g) and m == np.median(x[b == g])
+    assert np.array_equal(groups[at], b)

@@ -35,6 +35,18 @@ def test_two_upright_cylinders_are_recovered(camera, two_cups):
         assert 0 <= o.occluded_share < 0.05
 
 
+def test_without_the_enclosing_fit_the_surface_fit_is_the_same(camera, two_cups):
+    both = ContainerPerception(camera).observe(two_cups)
+    alone = ContainerPerception(camera, enclosing=False).observe(two_cups)
+    assert len(both) == len(alone) == 2 and all(o.valid and o.enclosing is None for o in alone)
+    for a, b in zip(both, alone):
+        assert np.array_equal(a.surface.center, b.surface.center) and a.surface.radius == b.surface.radius
+    perc = ContainerPerception(camera, enclosing=False)
+    perc.step(two_cups)
+    tracks = perc.finish().tracks
+    assert all(t.valid[0] and np.isnan(t.enclosing.radius[0]) and np.isfinite(t.surface.radius[0]) for t in tracks)
+
+
 def test_a_tilted_cylinder_in_the_air(camera):
     cyl = Cyl((0.5, 0.0, 0.92), axis=(0.5, 0.2, -0.7), radius=0.048, height=0.1)
     o = _observe(camera, render(Scene([cyl]), camera))[0]

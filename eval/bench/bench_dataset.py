@@ -4,9 +4,9 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
     MUJOCO_GL=egl .venv/bin/python eval/bench/bench_dataset.py
 
 Reports the build without and with MediaPipe hands (the build's default), each as wall time
-(median and range over interleaved runs), as a ratio to the lerobot-only baseline of the same
-runs, and as CPU seconds of the main process (decoding, lerobot and its encoder threads) and of
-the extraction processes.  The baseline is lerobot encoding the frames with the build's encoder
+(median and range over interleaved runs, after one untimed round of each), as a ratio to the
+lerobot-only baseline of the same runs, and as CPU seconds of the main process (decoding, lerobot
+and its encoder threads) and of the extraction processes.  The baseline is lerobot encoding the frames with the build's encoder
 settings: RGB in AV1 (lerobot's default codec; "lerobot alone, h264": x264), depth lossless HEVC,
 one thread per stream.  The build copies the demo's H.264 stream by default (`--video-codec
 copy`, lfd.datasets.remux), so its RGB costs no encode; `--video-codec av1` times the build
@@ -95,6 +95,9 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=3, help="interleaved repetitions (machine noise is +-10%%)")
+    ap.add_argument("--warmup", type=int, default=1,
+                    help="untimed rounds of every row first (the first run in a process pays lazy imports and "
+                         "codec set-up: lerobot alone took up to 2x its median there)")
     ap.add_argument("--video-codec", default=VIDEO_CODECS[0], choices=VIDEO_CODECS,
                     help="the build's RGB codec (its default: copy, the demo's own stream); the baselines "
                          "encode with av1 and h264")
@@ -117,7 +120,7 @@ def main() -> None:
         if args.hand_video and args.hand_video.is_file():
             hand_demo(tmp / "demo", args.hand_video, tmp / "hand")
             runs |= {"hand: lerobot alone": ("hand", None), "hand: with hands": ("hand", True)}
-        for _ in range(args.runs):
+        for run in range(args.warmup + args.runs):
             for what, (demo, hands) in runs.items():
                 c0, t0 = _cpu(), time.perf_counter()
                 if hands == "cli":   # the whole command: Python start, imports (lerobot's ~5 CPU-s), build
@@ -130,10 +133,11 @@ def main() -> None:
                     build_dataset([tmp / demo], tmp / "ds", "bench/lfd", opts=ExtractOptions(hands=bool(hands)),
                                   progress=False, video_codec="av1" if hands == "av1" else args.video_codec)
                 wall, c1 = time.perf_counter() - t0, _cpu()
-                rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
+                if run >= args.warmup:
+                    rows.setdefault(what, []).append((wall, c1[0] - c0[0], c1[1] - c0[1]))
                 shutil.rmtree(tmp / "ds")
-    print(f"10 s, 30 fps, 640x480 RGB-D demo; RGB {args.video_codec}; {args.runs} runs; {os.cpu_count()} cores; "
-          "median [min-max]")
+    print(f"10 s, 30 fps, 640x480 RGB-D demo; RGB {args.video_codec}; {args.runs} runs after {args.warmup} "
+          f"untimed; {os.cpu_count()} cores; median [min-max]")
     for what, rs in rows.items():
         walls = [r[0] for r in rs]
         med = statistics.median(walls)

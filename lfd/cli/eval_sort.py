@@ -2,6 +2,7 @@
 
     lfd eval sort --scene cluttered --method ours --by colour --trials 10 --seed 1000 --out eval/results/sort
     lfd eval sort --scene cluttered --method ours --trials 2 --bricks 8 --record datasets/sort_ours --out /tmp/sort
+    lfd eval sort --scene uncluttered cluttered piled --by colour length --trials 10 --seed 5000 --workers 2
 
 Each trial settles a seeded scene of 24 Duplo bricks, then the Panda sorts them into the bins of
 their colour or length, perceiving the table (Open3D, the calibrated head camera, depth noise)
@@ -18,7 +19,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir, out_stem
+from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, integer, out_dir, out_stem
 
 LEVELS = ("uncluttered", "cluttered", "piled")
 
@@ -37,6 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="one .rrd per trial: each perception (points coloured by region state, bricks) and action")
     p.add_argument("--record", type=out_dir, default=None, metavar="ROOT",
                    help="write the robot's episodes there as a LeRobot dataset (new or empty folder; 10 fps, head camera)")
+    p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1,
+                   help="trials in parallel processes (default 1; the same results; not with --record)")
     p.add_argument("--out", type=out_stem, default=Path("eval/results/sort"), help="report stem (default eval/results/sort)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -46,18 +49,21 @@ def run(args: argparse.Namespace) -> int:
     import shlex
 
     from lfd.eval.report import write_report
+    from lfd.errors import LfdUserError
     from lfd.eval.sort import markdown, run_trials
     from lfd.fileio import check_out_dir
 
     if args.record is not None:
         check_out_dir(args.record, "--record")
+        if args.workers > 1:
+            raise LfdUserError("--record writes one dataset from one process: drop --workers (or --record)")
 
     rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress,
                       rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
-                      record_root=None if args.record is None else str(args.record))
+                      record_root=None if args.record is None else str(args.record), workers=args.workers)
     cmd = shlex.join(["lfd", "eval", "sort", "--scene", *args.scene, "--method", *args.method, "--by", *args.by,
                       "--trials", str(args.trials), "--seed", str(args.seed), "--bricks", str(args.bricks),
-                      "--out", str(args.out)])
+                      *(["--workers", str(args.workers)] if args.workers > 1 else []), "--out", str(args.out)])
     md, _ = write_report(args.out, "Brick sorting in clutter (seed 004, Table I)", cmd, markdown(rows), {"rows": rows})
     for r in rows:
         print(f"{r['level']} {r['method']} by {r['by']} seed {r['seed']}: {r['total_failures']} failures, "

@@ -360,11 +360,34 @@ COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups",
            "spreads", "tumbles", "density", "sim_s_per_brick")
 
 
+def _run_job(args: tuple) -> dict:
+    return run_trial(*args)
+
+
+def _in_processes(jobs: list[tuple], workers: int, progress: bool) -> list[dict]:
+    """`run_trial` of each job in `workers` spawned processes (each trial depends on its seed
+    alone: the rows are those of one process), in the jobs' order."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    from tqdm import tqdm
+
+    rows: dict[int, dict] = {}
+    with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool, \
+            tqdm(total=len(jobs), desc=f"trials ({workers} workers)", disable=not progress) as bar:
+        futures = {pool.submit(_run_job, job): i for i, job in enumerate(jobs)}
+        for f in cf.as_completed(futures):
+            rows[futures[f]] = f.result()
+            bar.update()
+    return [rows[i] for i in range(len(jobs))]
+
+
 def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24, progress: bool = True,
-               rerun_dir: str | None = None, record_root: str | None = None) -> list[dict]:
+               rerun_dir: str | None = None, record_root: str | None = None, workers: int = 1) -> list[dict]:
     """Every (level, method, key) over seeds seed..seed+trials-1: the same scenes for both methods;
     with `rerun_dir` one sort_<level>_<method>_<key>_<seed>.rrd per trial; with `record_root` the
-    trials as a LeRobot dataset there (`lfd.eval.sort_record`)."""
+    trials as a LeRobot dataset there (`lfd.eval.sort_record`; one process); `workers` > 1 runs
+    the trials in that many processes (the same rows)."""
     from tqdm import tqdm
 
     from lfd.sim.bricks import HEAD_CAMERA
@@ -376,6 +399,11 @@ def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24
     def rrd(lv, m, k, s):
         return None if rerun_dir is None else str(Path(rerun_dir) / f"sort_{lv}_{m}_{k}_{s}.rrd")
 
+    if workers > 1 and len(jobs) > 1:
+        if record_root is not None:
+            raise ValueError("recording the trials as one dataset needs one process (workers=1)")
+        return _in_processes([(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s)) for lv, m, k, s in jobs],
+                             workers, progress)
     record = None
     if record_root is not None:
         from lfd.eval.sort_record import SortRecorder

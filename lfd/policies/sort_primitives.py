@@ -38,10 +38,13 @@ GRASP_Z = 0.011          # TCP above the table when closing on a brick on the ta
 APPROACH_Z = 0.07
 LIFT_Z = 0.10
 RELEASE_Z = 0.16
+CARRY_Z = 0.22           # a carried brick crosses to its bin this high (a joint-space move dips between its
+                         # ends: from 0.16 it knocked bricks off the fingers on the bin's near wall)
 PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point
-PUSH_KEEP = 0.08         # m a pushed brick stays inside the workspace (what it shoves ahead stays within reach)
+PUSH_KEEP = 0.08         # m a pushed brick stays inside the workspace
+PUSH_ROW_KEEP = 0.02     # m the row of bricks a push shoves ahead of it stays inside the workspace
 PUSH_GRIP = 0.66         # fingers held 6 mm apart by the servo (not squeezed) while pushing (lfd.sim.bricks' gains)
 JOINT_SPEED = 1.0        # rad/s: the fastest joint of a free move, so the servos keep up (no sweep on arrival)
 REACH = (0.33, 0.79)     # m from the robot's base: top-down grasps nearer fold the arm onto itself, farther miss
@@ -121,6 +124,8 @@ def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = No
     high = np.array([c[0], c[1], table_z + RELEASE_Z])
     start = high if start is None else np.asarray(start, float)
     g = open_grip
+    carry = np.r_[c[:2], table_z + CARRY_Z]
+    over = np.r_[drop[:2], table_z + CARRY_Z]
     return [Waypoint(high, R, g, _steps(start, high), "pre-grasp", joint_space=True),
             Waypoint(above, R, g, _steps(high, above), "approach"),
             Waypoint(above, R, g, 20, "hold"),
@@ -128,7 +133,9 @@ def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = No
             Waypoint(low, R, g, 15, "settle"),
             Waypoint(low, R, 0.0, 60, "close"),
             Waypoint(lift, R, 0.0, _steps(low, lift, 0.1), "lift"),
-            Waypoint(drop, Rb, 0.0, _steps(lift, drop), "carry", joint_space=True),
+            Waypoint(carry, R, 0.0, _steps(lift, carry, 0.2), "raise"),
+            Waypoint(over, Rb, 0.0, _steps(carry, over), "carry", joint_space=True),
+            Waypoint(drop, Rb, 0.0, _steps(over, drop, 0.2), "lower"),
             Waypoint(drop, Rb, 0.0, 30, "hold"),
             Waypoint(drop, Rb, 1.0, 40, "release"),
             Waypoint(drop, Rb, 1.0, 80, "drop")]          # the fingers open slowly: wait until it has fallen
@@ -172,29 +179,70 @@ def _push(start_xy, direction, table_z: float, behind: float, length: float = PU
             Waypoint(np.r_[end[:2], table_z + APPROACH_Z], R, g, 40, "push-up")]
 
 
-def _push_sign(xy, d, preferred: float, behind: float, points) -> float:
-    """The push's sign along d: the preferred one unless it leaves the workspace or its fingers
-    would come down on a brick, and the other one is free of both."""
-    for s in (preferred, -preferred):
-        if in_workspace(xy + s * PUSH_M * d, PUSH_KEEP) and _landing_clear(xy - s * (behind + 0.012) * d, points):
-            return s
-    return preferred if in_workspace(xy + preferred * PUSH_M * d, PUSH_KEEP) else -preferred
+def _row_ahead(xy, d, bricks, half: float, across: float) -> float:
+    """How far ahead of xy (a pushed brick's centre, `half` and `across` its extents along and
+    across d) along unit d lies the farthest centre of the row it shoves: the bricks in its
+    path, each within a push's travel of the one before (0: none).  The fingers stop PUSH_M past
+    the brick's centre, so they move it PUSH_M + `half`, and the row ahead as far: the row, not
+    the brick alone, must stay within reach."""
+    side = np.array([-d[1], d[0]])
+    path = []
+    for b in bricks:
+        rel = np.asarray(b.centre[:2], float) - xy
+        ahead = float(rel @ d)
+        if ahead > 0 and abs(float(rel @ side)) < across + _extent(b, side):
+            path.append((ahead, _extent(b, d)))
+    front, farthest = half, 0.0
+    for ahead, ext in sorted(path):
+        if ahead - ext - front > PUSH_M + half:     # a gap the push does not close
+            break
+        front, farthest = max(front, ahead + ext), ahead
+    return farthest
+
+
+def _push_sign(xy, d, preferred: float, behind: float, points, bricks=(), across: float = 0.0) -> float:
+    """The push's sign along d: the preferred one unless it leaves the workspace (the pushed
+    brick, or the row of `bricks`, the seen ones, it shoves ahead: `across` is its half width)
+    or its fingers would come down on a brick, and the other one is free of both; 0 (no push)
+    when both leave the workspace."""
+    def stays(s: float) -> bool:
+        row = _row_ahead(xy, s * d, bricks, behind, across)
+        return (in_workspace(xy + s * PUSH_M * d, PUSH_KEEP)
+                and (row == 0 or in_workspace(xy + s * (row + PUSH_M + behind) * d, PUSH_ROW_KEEP)))
+
+    ok = [s for s in (preferred, -preferred) if stays(s)]
+    clear = [s for s in ok if _landing_clear(xy - s * (behind + 0.012) * d, points)]
+    return (clear or ok or [0.0])[0]
+
+
+def _spread_pushes(b, bricks, centre, table_z: float, points) -> list[list[Waypoint]]:
+    """`spread`'s pushes of brick b: along X, then along Y (none along an axis where both ways
+    leave the workspace)."""
+    others = None if points is None else np.delete(np.asarray(points), b.points, axis=0)
+    xy = np.asarray(b.centre[:2], float)
+    ex, ey = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    bx, by = _extent(b, ex), _extent(b, ey)
+    rest = [o for o in bricks if o is not b]
+    sx = _push_sign(xy, ex, 1.0 if xy[0] >= centre[0] else -1.0, bx, others, rest, by)   # the nearer side: the one it is closer to
+    xy2 = xy + sx * PUSH_M * ex
+    sy = _push_sign(xy2, ey, 1.0 if xy[1] >= centre[1] else -1.0, by, others, rest, bx)
+    return ([_push(xy, sx * ex, table_z, bx)] if sx else []) + ([_push(xy2, sy * ey, table_z, by)] if sy else [])
 
 
 def spread(region, bricks, table_z: float, prefer=(), points=None) -> list[Waypoint]:
     """The most-connected brick (of equals, one in `prefer`, then one of no known length) pushed
-    along X, then along Y, towards the nearer box sides, or away from them where they lie out of
-    the arm's reach or the fingers would come down on another brick (`points`: the cloud)."""
-    b = bricks[max(region.bricks, key=lambda k: (bricks[k].neighbours, k in prefer, bricks[k].studs == 0, -k))]
-    others = None if points is None else np.delete(np.asarray(points), b.points, axis=0)
+    along X, then along Y, towards the nearer box sides, or away from them where it or the row
+    of bricks it shoves ahead would leave the arm's reach or the fingers would come down on
+    another brick (`points`: the cloud); where every push of that brick would leave the
+    workspace, the next most-connected one."""
     centre, _ = _box_sides(region)
-    xy = np.asarray(b.centre[:2], float)
-    ex, ey = np.array([1.0, 0.0]), np.array([0.0, 1.0])
-    bx, by = _extent(b, ex), _extent(b, ey)
-    sx = _push_sign(xy, ex, 1.0 if xy[0] >= centre[0] else -1.0, bx, others)   # the nearer side: the one it is closer to
-    xy2 = xy + sx * PUSH_M * ex
-    sy = _push_sign(xy2, ey, 1.0 if xy[1] >= centre[1] else -1.0, by, others)
-    return _push(xy, sx * ex, table_z, bx) + _push(xy2, sy * ey, table_z, by) + [park(table_z)]
+    order = sorted(region.bricks, key=lambda k: (bricks[k].neighbours, k in prefer, bricks[k].studs == 0, -k), reverse=True)
+    pushes = []
+    for k in order:
+        pushes = _spread_pushes(bricks[k], bricks, centre, table_z, points)
+        if pushes:
+            break
+    return [w for p in pushes for w in p] + [park(table_z)]
 
 
 def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Waypoint]:

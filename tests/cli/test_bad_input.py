@@ -70,6 +70,7 @@ CASES = [
     (["eval", "sort", "--trials", "0"], 2, "--trials"),
     (["eval", "sort", "--bricks", "100"], 2, "at most 24"),
     (["eval", "sort", "--record", "{tmp}", "--out", "{tmp}/s"], 2, "choose a new --record"),
+    (["eval", "sort", "--record", "{tmp}/new_ds", "--workers", "2", "--out", "{tmp}/s"], 2, "drop --workers"),
     (["dataset", "build", "{tmp}/none", "--out", "{tmp}/d", "--repo-id", "lfd/x"], 2, "none"),
     (["dataset", "build", "{tmp}", "--out", "{tmp}/d", "--repo-id", "../evil"], 2, "is not a dataset name"),
     (["dataset", "build", "{tmp}", "--out", "{tmp}/d", "--repo-id", "a/b/c"], 2, "use owner/name"),

@@ -55,3 +55,6 @@ def test_recorded_trials_are_a_lerobot_dataset_with_their_counts(tmp_path):
     meta = json.loads((root / META_FILE).read_text())
     assert meta["trials"][0]["sorted"] == rows[0]["sorted"] and meta["trials"][0]["episode_index"] == 0
     assert not list(tmp_path.glob(".*partial*"))
+    # trials in two processes: the same rows as in this one (recorded or not)
+    assert run_trials(["cluttered"], ["ours"], ["colour"], trials=2, seed=3, n_bricks=2, progress=False,
+                      workers=2)[0] == rows[0]

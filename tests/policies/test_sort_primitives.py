@@ -75,6 +75,23 @@ def test_a_push_comes_down_clear_of_the_pushed_brick_and_stays_in_reach():
     assert all(in_workspace(w.pos[:2]) for w in wps if w.phase == "push")
 
 
+def test_a_push_never_shoves_a_row_of_bricks_out_of_reach():
+    # pushed along +x (its side of the region), a row of touching bricks ahead would end past the
+    # sorting area's far edge (x 0.78): the push goes the other way; with a row on both sides, none
+    pushed = _brick((0.62, 0.05))
+    pushed.neighbours = 3
+    row = [_brick((0.62 + 0.033 * k, 0.05)) for k in (1, 2, 3)]
+    back = [_brick((0.55, -0.05))]
+    wps = spread(_region([pushed, *row, *back]), [pushed, *row, *back], TABLE)
+    x_push = [w for w in wps if w.phase == "push"][0]
+    assert x_push.pos[0] < pushed.centre[0]
+    alone = spread(_region([pushed, back[0]]), [pushed, back[0]], TABLE)
+    assert [w for w in alone if w.phase == "push"][0].pos[0] > pushed.centre[0]   # no row: its own side
+    behind = [_brick((0.62 - 0.033 * k, 0.05)) for k in (1, 2, 3, 4, 5, 6, 7, 8)]
+    both = spread(_region([pushed, *row, *behind]), [pushed, *row, *behind], TABLE)
+    assert all(abs(w.pos[1] - 0.05) > 1e-9 or w.phase == "park" for w in both if w.phase == "push")  # y push only
+
+
 def test_a_tumble_passes_above_the_first_layer_towards_the_middle():
     low, high = _brick((0.62, 0.05), studs=4), _brick((0.62, 0.06), z=TABLE + 0.039, top=0.044)
     region = _region([low, high])

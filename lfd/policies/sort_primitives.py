@@ -38,8 +38,8 @@ GRASP_Z = 0.011          # TCP above the table when closing on a brick on the ta
 APPROACH_Z = 0.07
 LIFT_Z = 0.10
 RELEASE_Z = 0.16
-CARRY_Z = 0.22           # a carried brick crosses to its bin this high (a joint-space move dips between its
-                         # ends: from 0.16 it knocked bricks off the fingers on the bin's near wall)
+CARRY_Z = 0.22           # a carried brick crosses to its bin this high, then comes down to RELEASE_Z: a
+                         # joint-space move can dip between its ends, and the bins' walls stand 0.08 m
 PUSH_Z = 0.012           # TCP height of a spread push (closed fingers at the brick's mid-height)
 PUSH_M = 0.05            # push length
 TUMBLE_M = 0.05          # tumble waypoints this far before and after the highest point

@@ -49,14 +49,11 @@ def run(args: argparse.Namespace) -> int:
     import shlex
 
     from lfd.eval.report import write_report
-    from lfd.errors import LfdUserError
     from lfd.eval.sort import markdown, run_trials
     from lfd.fileio import check_out_dir
 
     if args.record is not None:
         check_out_dir(args.record, "--record")
-        if args.workers > 1:
-            raise LfdUserError("--record writes one dataset from one process: drop --workers (or --record)")
 
     rows = run_trials(args.scene, args.method, args.by, args.trials, args.seed, args.bricks, progress=not args.no_progress,
                       rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),

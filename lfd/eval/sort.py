@@ -390,18 +390,19 @@ def run_trials(levels, methods, keys, trials: int, seed: int, n_bricks: int = 24
     the trials in that many processes (the same rows)."""
     from tqdm import tqdm
 
+    from lfd.errors import LfdUserError
     from lfd.sim.bricks import HEAD_CAMERA
     from lfd.sim.calibration import calibrate_sensor
     from lfd.sim.depth_noise import load_depth_noise
 
-    cal, noise = calibrate_sensor(HEAD_CAMERA), load_depth_noise("default")
     jobs = [(lv, m, k, seed + i) for lv in levels for k in keys for m in methods for i in range(trials)]
+    if workers > 1 and record_root is not None:
+        raise LfdUserError("--record writes one dataset from one process: drop --workers (or --record)")
+    cal, noise = calibrate_sensor(HEAD_CAMERA), load_depth_noise("default")
     def rrd(lv, m, k, s):
         return None if rerun_dir is None else str(Path(rerun_dir) / f"sort_{lv}_{m}_{k}_{s}.rrd")
 
     if workers > 1 and len(jobs) > 1:
-        if record_root is not None:
-            raise ValueError("recording the trials as one dataset needs one process (workers=1)")
         return _in_processes([(lv, m, k, s, n_bricks, cal, noise, rrd(lv, m, k, s)) for lv, m, k, s in jobs],
                              workers, progress)
     record = None

@@ -6,8 +6,8 @@ lerobot writing the same frames (RGB + depth videos, no perception) in the same 
 Reports the build without and with MediaPipe hands (the build's default), each as wall time
 (median and range over interleaved runs, after one untimed round of each), as a ratio to the
 lerobot-only baseline of the same runs, and as CPU seconds of the main process (decoding, lerobot
-and its encoder threads) and of the extraction processes.  The baseline is lerobot encoding the frames with the build's encoder
-settings: RGB in AV1 (lerobot's default codec; "lerobot alone, h264": x264), depth lossless HEVC,
+and its encoder threads) and of the extraction processes.  The baseline is lerobot encoding the
+frames with the build's encoder settings: RGB in AV1 (lerobot's default codec; "lerobot alone, h264": x264), depth lossless HEVC,
 one thread per stream.  The build copies the demo's H.264 stream by default (`--video-codec
 copy`, lfd.datasets.remux), so its RGB costs no encode; `--video-codec av1` times the build
 encoding it as the baseline does.

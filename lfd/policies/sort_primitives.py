@@ -13,7 +13,9 @@ perception saw (`lfd.perception.bricks`), never from the simulator:
 - `tumble(region, bricks)`: a sweep through waypoints in front of, at and behind the region's
   highest point, the fingertips above the first layer, along the axis of the region's smaller
   extent around that point, towards the middle of the sorting area;
-- spreads and tumbles end with the arm parked out of the head camera's view (`park`).
+- pushes and tumbles come in and leave CARRY_Z high, straight down and up (a joint-space move
+  dips between its ends: a long one swept bricks out of reach); spreads and tumbles end with the
+  arm parked out of the head camera's view (`park`).
 
     from lfd.policies.sort_primitives import pick_place, run_waypoints
     wps = pick_place(seen.bricks[0], (0.30, -0.40), table_z)
@@ -172,11 +174,21 @@ def _push(start_xy, direction, table_z: float, behind: float, length: float = PU
     R = top_down_rot(np.array([-d[1], d[0]]))    # fingers closed, their flat across the push
     back = np.r_[start_xy - (behind + 0.012) * d, table_z + PUSH_Z]
     end = np.r_[start_xy + length * d, table_z + PUSH_Z]
+    return _high_in_and_out(back, [Waypoint(end, R, PUSH_GRIP, _steps(back, end, 0.08), "push")], R, table_z, "push")
+
+
+def _high_in_and_out(start, sweep: list[Waypoint], R, table_z: float, name: str) -> list[Waypoint]:
+    """A push or tumble `sweep` from `start`: the arm comes in CARRY_Z high (a joint-space move dips
+    between its ends, down to the table on a long one, and swept bricks out of reach), straight
+    down, then the sweep, and straight up CARRY_Z high again."""
     g = PUSH_GRIP
-    return [Waypoint(np.r_[back[:2], table_z + APPROACH_Z], R, g, 80, "push-above", joint_space=True),
-            Waypoint(back, R, g, _steps(back + [0, 0, APPROACH_Z - PUSH_Z], back, 0.1), "push-down"),
-            Waypoint(end, R, g, _steps(back, end, 0.08), "push"),
-            Waypoint(np.r_[end[:2], table_z + APPROACH_Z], R, g, 40, "push-up")]
+    high, above = np.r_[start[:2], table_z + CARRY_Z], np.r_[start[:2], table_z + APPROACH_Z]
+    out = np.r_[sweep[-1].pos[:2], table_z + CARRY_Z]
+    return [Waypoint(high, R, g, 80, f"{name}-above", joint_space=True),
+            Waypoint(above, R, g, _steps(high, above, 0.2), f"{name}-approach"),
+            Waypoint(start, R, g, _steps(above, start, 0.1), f"{name}-down"),
+            *sweep,
+            Waypoint(out, R, g, _steps(sweep[-1].pos, out, 0.2), f"{name}-up")]
 
 
 def _row_ahead(xy, d, bricks, half: float, across: float) -> float:
@@ -264,11 +276,9 @@ def tumble(region, bricks, table_z: float, axis: str | None = None) -> list[Wayp
     R = top_down_rot(np.array([-d[1], d[0]]))
     a, b = np.r_[p - TUMBLE_M * d, z], np.r_[p + TUMBLE_M * d, z]
     g = PUSH_GRIP
-    return [Waypoint(np.r_[a[:2], table_z + APPROACH_Z], R, g, 80, "tumble-above", joint_space=True),
-            Waypoint(a, R, g, _steps(a + [0, 0, APPROACH_Z], a, 0.1), "tumble-down"),
-            Waypoint(np.r_[p, z], R, g, _steps(a, b, 0.16) // 2, "tumble"),
-            Waypoint(b, R, g, _steps(a, b, 0.16) // 2, "tumble"),
-            Waypoint(np.r_[b[:2], table_z + APPROACH_Z], R, g, 40, "tumble-up"), park(table_z)]
+    half = _steps(a, b, 0.16) // 2
+    sweep = [Waypoint(np.r_[p, z], R, g, half, "tumble"), Waypoint(b, R, g, half, "tumble")]
+    return _high_in_and_out(a, sweep, R, table_z, "tumble") + [park(table_z)]
 
 
 def run_waypoints(arm, ctl, model, data, waypoints: list[Waypoint], substeps: int = 5, ik_ok: float = 0.003,

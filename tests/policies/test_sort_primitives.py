@@ -113,3 +113,23 @@ def test_the_robot_remembers_a_tried_place_when_the_brick_was_nudged():
     assert memory.streak == 1
     memory.add((0.60, 0.05), picks=1)
     assert memory.streak == 0
+
+
+def test_pushes_and_tumbles_come_in_and_leave_high_and_go_down_straight():
+    """A joint-space move dips between its ends (one from the park pose down to a push swept the
+    far row of a dev trial off the table): each ends CARRY_Z high, and the arm goes down to the
+    bricks and back up on vertical lines."""
+    from lfd.policies.sort_primitives import CARRY_Z
+
+    long = _brick((0.60, 0.05), yaw=0.0, studs=6)
+    long.neighbours = 2
+    other = _brick((0.52, 0.05))
+    low, high = _brick((0.62, 0.05), studs=4), _brick((0.62, 0.06), z=TABLE + 0.039, top=0.044)
+    piled = _region([low, high])
+    piled.state = "piled"
+    for wps in (spread(_region([long, other]), [long, other], TABLE), tumble(piled, [low, high], TABLE, axis="x")):
+        assert all(w.pos[2] >= TABLE + CARRY_Z - 1e-9 for w in wps if w.joint_space)
+        for prev, w in zip(wps, wps[1:]):
+            if w.phase.endswith(("-approach", "-up")):
+                assert np.allclose(prev.pos[:2], w.pos[:2])                 # straight down, straight up
+        assert sum(w.joint_space for w in wps) == sum(w.phase.endswith("-above") for w in wps) + 1   # + the park

@@ -11,9 +11,11 @@ a known length; room for both fingers), those of uncluttered regions before the 
 otherwise tumbles a piled region (along the smaller extent, then the other axis, then a spread)
 or spreads another, then perceives again (`_choose` has the rules that stop it pushing forever).
 After every action the robot waits, still, until the bricks rest (at most SETTLE_S).  Both
-methods use the same grasp (`lfd.policies.sort_primitives.pick_place`) and never try a brick
-out of the arm's reach or one tried twice where it still lies (the robot's `_Memory` of what it
-saw).  The policy sees one RGB-D frame per step from the head camera (the depth noise model
+methods use the same pick and place (`lfd.policies.sort_primitives.pick_place`); `naive` closes
+the fingers at a brick's seen centre, `ours` where they have room (`grasp_pose`), a long brick
+at one of its end 2x2 sections (two same-colour bricks seen as one then come apart, one at a
+time).  Neither tries a brick out of the arm's reach or one tried twice where it still lies (the
+robot's `_Memory` of what it saw).  The policy sees one RGB-D frame per step from the head camera (the depth noise model
 applied) through the calibrated camera; the counts come from the simulator's truth (evaluation
 only):
 
@@ -163,17 +165,17 @@ class _Memory:
 
 
 def _grasps(seen, method: str) -> dict:
-    """Per seen brick the yaw to grasp it at, None where the fingers have no room (`ours`); `naive`
-    grasps each as seen, across its short side."""
-    from lfd.policies.sort_primitives import grasp_yaw
+    """Per seen brick the (yaw, along) to grasp it at (`grasp_pose`), None where the fingers have no
+    room (`ours`); `naive` grasps each as seen, at its centre across its short side."""
+    from lfd.policies.sort_primitives import grasp_pose
     from lfd.sim.bricks import TABLE_HEIGHT
 
     if method == "naive":
-        return {k: b.yaw for k, b in enumerate(seen.bricks)}
+        return {k: (b.yaw, 0.0) for k, b in enumerate(seen.bricks)}
     owner = np.full(len(seen.points), -1)
     for k, b in enumerate(seen.bricks):
         owner[b.points] = k
-    return {k: grasp_yaw(b, seen.points[(owner >= 0) & (owner != k)], TABLE_HEIGHT) for k, b in enumerate(seen.bricks)}
+    return {k: grasp_pose(b, seen.points[(owner >= 0) & (owner != k)], TABLE_HEIGHT) for k, b in enumerate(seen.bricks)}
 
 
 def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, object]:
@@ -219,9 +221,9 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
 
     if action == "pick":
         b = _bin_for(target, key)
-        yaw = grasps.get(next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target))
+        yaw, along = grasps.get(next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target)) or (None, 0.0)
         wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
-                         open_grip=trial.ctl.grip_for(grasp_width(target)))
+                         open_grip=trial.ctl.grip_for(grasp_width(target)), along=along)
         ok = trial.run(wps)
         trial.drops[b] += ok
         return ok

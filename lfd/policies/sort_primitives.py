@@ -3,8 +3,9 @@ perception saw (`lfd.perception.bricks`), never from the simulator:
 
 - `pick_place(brick, bin_xy)`: high above the brick, down to the pre-grasp, a hold, top-down with
   the fingers opened to the brick's width plus GRASP_MARGIN a side (`grasp_width`), closing across
-  its short side at mid-height (`grasp_yaw` checks that the other bricks' points leave room where
-  both fingertips come down, and turns a square brick a quarter when they do not), lift, carry,
+  its short side at mid-height (`grasp_pose` checks that the other bricks' points leave room where
+  both fingertips come down, turns a square brick a quarter when they do not, and holds a long one
+  at one of its end 2x2 sections: two same-colour bricks seen as one then come apart), lift, carry,
   release over one of the bin's drop spots (`bin_spot`), wait for the brick to fall;
 - `spread(region, bricks)`: the brick with the most close neighbours, pushed with the closed
   fingers once along X and then along Y, each towards the nearer side of the region's minimal
@@ -88,32 +89,44 @@ def base_z(brick, table_z: float) -> float:
     return max(0.0, float(brick.centre[2]) - 0.0192 - table_z)
 
 
-def grasp_yaw(brick, points: np.ndarray, table_z: float, min_points: int = 3) -> float | None:
-    """A yaw to grasp the brick at (the fingers closing across it) with both fingertips' footprints,
-    at `grasp_width`, free of `points` (the other bricks' points, world) above where the fingertips
-    come down to: its own yaw, or turned a quarter for a square brick; None when they are blocked
-    (a neighbour where a finger would come down)."""
+def grasp_pose(brick, points: np.ndarray, table_z: float, min_points: int = 3) -> tuple[float, float] | None:
+    """(yaw, along) to grasp the brick at: the fingers closing across it at `yaw`, `along` metres
+    from its centre along its long side, with both fingertips' footprints, at `grasp_width`, free
+    of `points` (the other bricks' points, world) above where the fingertips come down to; None
+    when every such place is blocked (a neighbour where a finger would come down).  A brick
+    longer than two studs is held at the middle of one of its end 2x2 sections, its centre the
+    last resort: two same-colour bricks that touch end to end are seen as one (the seed's
+    clustering), and a grasp at the seen centre closed on both across their seam (a double
+    grasp), while one at an end holds one of them (a true long brick holds there as well).  A
+    two-stud brick is held at its centre, at its own yaw or turned a quarter."""
+    from lfd.perception.bricks import BRICK_WIDTH
+
     points = np.asarray(points)
     tips = table_z + base_z(brick, table_z) + GRASP_Z - FINGERTIP
     rel = points[points[:, 2] > tips, :2] - np.asarray(brick.centre[:2])
-    rel = rel[np.hypot(*rel.T) < 0.09]
+    rel = rel[np.hypot(*rel.T) < 0.09 + brick.size[0] / 2]
     w = grasp_width(brick)
-    for k, yaw in enumerate([brick.yaw] + ([brick.yaw + np.pi / 2] if brick.studs == 2 else [])):
+    end = brick.size[0] / 2 - BRICK_WIDTH / 2 if brick.size[0] > 1.5 * BRICK_WIDTH else 0.0
+    places = ([(0, end), (0, -end), (0, 0.0)] if end else
+              [(0, 0.0)] + ([(1, 0.0)] if brick.studs == 2 else []))
+    for k, along in places:
+        yaw = brick.yaw + k * np.pi / 2
         u = rel @ [-np.sin(yaw), np.cos(yaw)]            # along the closing axis
-        v = rel @ [np.cos(yaw), np.sin(yaw)]
+        v = rel @ [np.cos(yaw), np.sin(yaw)] - along
         half = brick.size[1 - k] / 2
         blocked = (np.abs(u) > half + 0.002) & (np.abs(u) < w / 2 + FINGER[0]) & (np.abs(v) < FINGER[1])
         if blocked.sum() < min_points:
-            return float(yaw)
+            return float(yaw), float(along)
     return None
 
 
 def pick_place(brick, bin_xy, table_z: float, start=None, yaw: float | None = None,
-               open_grip: float = 1.0) -> list[Waypoint]:
+               open_grip: float = 1.0, along: float = 0.0) -> list[Waypoint]:
     """High above the brick, down to the pre-grasp, descend, close across it (across its short side,
-    or at `yaw`), lift, carry, release over `bin_xy` (see `bin_spot`), wait for the fingers to open
-    and the brick to fall.  `open_grip`: the gripper command over the brick (see `grasp_width`)."""
-    c = np.asarray(brick.centre, float)
+    or at `yaw`; `along` m from its centre along its long side, see `grasp_pose`), lift, carry,
+    release over `bin_xy` (see `bin_spot`), wait for the fingers to open and the brick to fall.
+    `open_grip`: the gripper command over the brick (see `grasp_width`)."""
+    c = np.asarray(brick.centre, float) + along * np.array([np.cos(brick.yaw), np.sin(brick.yaw), 0.0])
     yaw = brick.yaw if yaw is None else yaw
     close_dir = np.array([-np.sin(yaw), np.cos(yaw)])       # across the long axis
     R = top_down_rot(close_dir)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from lfd.perception.bricks import SeenBrick, SeenRegion
-from lfd.policies.sort_primitives import (FINGERTIP, PUSH_KEEP, base_z, grasp_width, grasp_yaw, in_workspace,
-                                          spread, tumble)
+from lfd.policies.sort_primitives import (FINGERTIP, PUSH_KEEP, base_z, grasp_pose, grasp_width, in_workspace,
+                                          pick_place, spread, tumble)
 
 TABLE = 0.75
 
@@ -26,26 +26,40 @@ def _face(xy, half=(0.016, 0.016), z=TABLE + 0.019, step=0.003) -> np.ndarray:
 
 def test_a_lone_brick_is_grasped_at_its_own_yaw():
     b = _brick((0.55, 0.05), yaw=0.3, studs=4)
-    assert grasp_yaw(b, np.zeros((0, 3)), TABLE) == pytest.approx(0.3)
+    assert grasp_pose(b, np.zeros((0, 3)), TABLE)[0] == pytest.approx(0.3)
     assert grasp_width(b) == pytest.approx(0.0318 + 0.024)
 
 
 def test_a_neighbour_under_a_finger_blocks_the_grasp_and_a_square_brick_turns():
     b = _brick((0.55, 0.05), yaw=0.0, studs=2)                 # fingers close along y: they come down at y +- 28 mm
     beside = _face((0.55, 0.05 + 0.045))                       # a brick 13 mm beyond its side, under a finger
-    assert grasp_yaw(b, beside, TABLE) == pytest.approx(np.pi / 2)   # turned: the fingers close along x instead
+    assert grasp_pose(b, beside, TABLE) == pytest.approx((np.pi / 2, 0.0))   # turned: the fingers close along x instead
     long = _brick((0.55, 0.05), yaw=0.0, studs=4)
-    assert grasp_yaw(long, beside, TABLE) is None              # a 2x4 cannot be grasped along its length
+    assert grasp_pose(long, beside, TABLE) is None              # a 2x4 cannot be grasped along its length
     far = _face((0.55, 0.05 + 0.08))
-    assert grasp_yaw(long, far, TABLE) == pytest.approx(0.0)
+    assert grasp_pose(long, far, TABLE)[0] == pytest.approx(0.0)
+
+
+def test_a_long_brick_is_held_at_an_end_section_so_two_seen_as_one_come_apart():
+    """Two same-colour 2x2s end to end are seen as one 2x4: the fingers close at the middle of an
+    end 2x2 section (16 mm from the seen centre), not across the seam; the other end or the
+    centre where a neighbour blocks a finger there."""
+    long = _brick((0.55, 0.05), yaw=0.0, studs=4)
+    yaw, along = grasp_pose(long, np.zeros((0, 3)), TABLE)
+    assert yaw == pytest.approx(0.0) and along == pytest.approx(0.0638 / 2 - 0.0318 / 2)
+    assert grasp_pose(_brick((0.55, 0.05), studs=2), np.zeros((0, 3)), TABLE) == (0.0, 0.0)
+    beside_end = _face((0.55 + 0.016, 0.05 + 0.045))          # under a finger at the +x end only
+    assert grasp_pose(long, beside_end, TABLE)[1] == pytest.approx(-along)
+    wps = pick_place(long, (0.30, -0.40), TABLE, yaw=yaw, along=along)
+    assert np.allclose(next(w for w in wps if w.phase == "close").pos[:2], (0.55 + along, 0.05))
 
 
 def test_the_layer_below_a_brick_on_top_does_not_block_its_grasp():
     top = _brick((0.55, 0.05), studs=4, z=TABLE + 0.0195 + 0.0192, top=0.043)
     assert base_z(top, TABLE) == pytest.approx(0.0195, abs=1e-3)
     below = _face((0.55, 0.05 + 0.04), half=(0.05, 0.02))      # the first layer, under where the fingers stop
-    assert grasp_yaw(top, below, TABLE) == pytest.approx(0.0)
-    assert grasp_yaw(_brick((0.55, 0.05), studs=4), below, TABLE) is None   # they block a brick on the table
+    assert grasp_pose(top, below, TABLE)[0] == pytest.approx(0.0)
+    assert grasp_pose(_brick((0.55, 0.05), studs=4), below, TABLE) is None   # they block a brick on the table
 
 
 def test_the_workspace_keeps_off_the_robot_and_the_bins():

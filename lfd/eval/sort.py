@@ -15,9 +15,9 @@ methods use the same pick and place (`lfd.policies.sort_primitives.pick_place`);
 the fingers at a brick's seen centre, `ours` where they have room (`grasp_pose`), a long brick
 at one of its end 2x2 sections (two same-colour bricks seen as one then come apart, one at a
 time).  Neither tries a brick out of the arm's reach or one tried twice where it still lies (the
-robot's `_Memory` of what it saw).  The policy sees one RGB-D frame per step from the head camera (the depth noise model
-applied) through the calibrated camera; the counts come from the simulator's truth (evaluation
-only):
+robot's `_Memory` of what it saw).  The policy sees one RGB-D frame per step from the head
+camera (the depth noise model applied) through the calibrated camera; the counts come from the
+simulator's truth (evaluation only):
 
 - failed grasp: a pick after which no brick reached a bin;
 - double grasp: a pick that put two or more bricks in the bins (same / different colour);
@@ -221,7 +221,8 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
 
     if action == "pick":
         b = _bin_for(target, key)
-        yaw, along = grasps.get(next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target)) or (None, 0.0)
+        k = next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target)
+        yaw, along = grasps.get(k) or (None, 0.0)       # None: picked as seen, though the fingers lack room
         wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
                          open_grip=trial.ctl.grip_for(grasp_width(target)), along=along)
         ok = trial.run(wps)

@@ -7,10 +7,10 @@ Reports the build without and with MediaPipe hands (the build's default), each a
 (median and range over interleaved runs, after one untimed round of each), as a ratio to the
 lerobot-only baseline of the same runs, and as CPU seconds of the main process (decoding, lerobot
 and its encoder threads) and of the extraction processes.  The baseline is lerobot encoding the
-frames with the build's encoder settings: RGB in AV1 (lerobot's default codec; "lerobot alone, h264": x264), depth lossless HEVC,
-one thread per stream.  The build copies the demo's H.264 stream by default (`--video-codec
-copy`, lfd.datasets.remux), so its RGB costs no encode; `--video-codec av1` times the build
-encoding it as the baseline does.
+frames with the build's encoder settings: RGB in AV1 (lerobot's default codec; "lerobot alone,
+h264": x264), depth lossless HEVC, one thread per stream.  The build copies the demo's H.264
+stream by default (`--video-codec copy`, lfd.datasets.remux), so its RGB costs no encode;
+`--video-codec av1` times the build encoding it as the baseline does.
 
 The acceptance bar: at most 10 s (real time) on 2 cores.  Times are in-process, after the
 imports, except in the "CLI" row: it runs `lfd dataset build` as a command, Python's start and

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Sets up lfd on a fresh Debian/Ubuntu machine: system packages for offscreen OpenGL, a Python 3.12
 # virtual environment in .venv with lfd installed (editable), the MediaPipe hand model that
-# `lfd demo` and the hand features need, and with --test the test extras.  Safe to run again:
-# every step is skipped when already done.
-#   bash scripts/setup.sh          # runtime + hand model (then: .venv/bin/lfd demo)
+# `lfd demo` and the hand features need, the Panda (unless $MENAGERIE_ROOT is set), and with --test
+# the test extras.  Safe to run again: every step is skipped when already done.
+#   bash scripts/setup.sh          # runtime + hand model + Panda (then: .venv/bin/lfd demo)
 #   bash scripts/setup.sh --test   # the same + pytest
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -46,6 +46,13 @@ extras=""
 # The hand model is not in mediapipe's wheel: `lfd models fetch hands` downloads it, or builds it
 # from the mediapipe 0.10.21 wheel (PyPI) where the download cannot be reached.
 .venv/bin/lfd models fetch hands
+# The Panda (pour, pick and sort scenes, `lfd demo`): from $MENAGERIE_ROOT when set, else downloaded
+# into mujoco-menagerie's cache.  A machine that cannot reach the download still gets a working venv;
+# setup says what to do, and the commands that need the Panda exit 2 with the same advice.
+if [[ -z "${MENAGERIE_ROOT:-}" ]] && ! .venv/bin/lfd models list 2>/dev/null | grep -q '^panda \+present'; then
+  .venv/bin/lfd models fetch panda \
+    || echo "setup: warning: the Panda could not be downloaded; set MENAGERIE_ROOT to a mujoco_menagerie checkout (e.g. export MENAGERIE_ROOT=../shared/menagerie) before \`lfd demo\`" >&2
+fi
 # Matplotlib builds its font cache on first use and says so; build it here, not inside a results run.
 .venv/bin/python -c "import matplotlib.font_manager" 2>/dev/null || true
 echo "setup: done (.venv ready)"

@@ -3,6 +3,7 @@
     lfd eval pour --dataset outputs/pour/ds_beads outputs/pour/ds_pingpong --trials 3 --seed 0 \\
         --rerun-dir outputs/pour/rrd          # Tables 9.1-9.3 + baseline -> eval/results/pour.{md,json}
     lfd eval pour --dataset outputs/pour/ds_beads --suite own --trials 5   # the demo's own containers only
+    lfd eval pour --dataset outputs/pour/ds_beads outputs/pour/ds_pingpong --trials 10 --seed 7000 --workers 2
 
 Each trial places the containers at seeded new positions, renders one RGB-D frame, fits cylinders
 with lfd.perception (never the sim's truth), picks the source by size, aligns it to the target as
@@ -17,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import MAX_TRIALS, SEED, integer, out_dir
+from lfd.cli.args import MAX_TRIALS, MAX_WORKERS, SEED, integer, out_dir
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,8 +32,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="tables: Tables 9.1-9.3 and the baseline; own: the demo's own containers only")
     p.add_argument("--baseline", action="store_true", help="with --suite own: run the DINOBot-style baseline")
     p.add_argument("--depth-noise", default=None, metavar="default|YAML",
-                   help="with --suite own: the live depth with a stereo sensor's noise ('default': "
-                   "configs/depth_noise.yaml's model; default: perfect depth)")
+                   help="the live depth with a stereo sensor's noise ('default': configs/depth_noise.yaml's "
+                   "model; default: perfect depth); give it demos recorded with the same noise")
+    p.add_argument("--workers", type=integer(1, MAX_WORKERS), default=1,
+                   help="processes to run the trials in (the tables: a cell each at a time; the same rows, "
+                   "but for CPU time); one per core, each holds its own sim (~0.5 GB)")
     p.add_argument("--rerun-dir", type=out_dir, default=None, help="one .rrd per trial of the demo's own cell")
     p.add_argument("--out-dir", type=out_dir, default="eval/results", help="where pour.md / pour.json go")
     p.set_defaults(func=run)
@@ -57,11 +61,8 @@ def run(args) -> int:
     from lfd.cli.main import command_line
 
     if args.depth_noise is not None:
-        from lfd.errors import LfdUserError
         from lfd.sim.depth_noise import load_depth_noise
 
-        if args.suite != "own":
-            raise LfdUserError("--depth-noise applies to --suite own; the tables run on perfect depth")
         load_depth_noise(args.depth_noise)            # a bad YAML fails before any trial
     datasets = _materials(args.dataset)
     if args.suite == "own":
@@ -69,7 +70,8 @@ def run(args) -> int:
         from lfd.eval.report import write_report
 
         res = evaluate_pour(args.dataset[0], trials=args.trials, seed=args.seed, rerun_dir=args.rerun_dir,
-                            baseline=args.baseline, progress=True, depth_noise=args.depth_noise)
+                            baseline=args.baseline, progress=True, depth_noise=args.depth_noise,
+                            workers=args.workers)
         stem = args.out_dir / f"pour_own{'_baseline' if args.baseline else ''}"
         md, js = write_report(stem, f"Pour: the demo's own containers ({'DINOBot-style baseline' if args.baseline else 'align + replay'})",
                               command_line(args), own_page(res), res)
@@ -80,6 +82,6 @@ def run(args) -> int:
 
     command = command_line(args)
     res = run_tables(datasets, trials=args.trials, seed=args.seed, out_dir=args.out_dir,
-                     rerun_dir=args.rerun_dir, command=command)
+                     rerun_dir=args.rerun_dir, command=command, workers=args.workers, depth_noise=args.depth_noise)
     print(f"{len(res['rows'])} trials, CPU {res['cpu_s'] / 60:.1f} min -> {args.out_dir / 'pour.md'}")
     return 0

@@ -178,18 +178,21 @@ def own_page(result: dict) -> str:
 
 
 def evaluate_pour(dataset_root, trials: int = 1, seed: int = 0, rerun_dir=None, episode: int = 0,
-                  baseline: bool = False, progress: bool = False, depth_noise: str | None = None) -> dict:
+                  baseline: bool = False, progress: bool = False, depth_noise: str | None = None,
+                  workers: int = 1) -> dict:
     """Trials with the demo's own containers and material at seeded placements (seeds seed ..
     seed + trials - 1); per-trial rows and a summary (success rate, spillage, poured fraction, DTW).
-    `depth_noise`: the live depth's sensor model (lfd.envs.pour.PourEnv; None: perfect depth)."""
-    from lfd.eval.runner import run_trials
+    `depth_noise`: the live depth's sensor model (lfd.envs.pour.PourEnv; None: perfect depth);
+    `workers`: processes the trials run in (the same rows, but for cpu_s)."""
+    from lfd.eval.runner import run_trials_parallel
     from lfd.policies import PolicyOptions
     from lfd.policies.pour import load_demo
 
     demo = load_demo(dataset_root, episode)
     kwargs = {**env_kwargs_for(demo, *demo_choice(dataset_root, episode)), "depth_noise": depth_noise}
-    rows = [t.row() for t in run_trials("pour", "dinobot" if baseline else "replay",
-                                        [Episode(seed + i) for i in range(trials)],
-                                        PolicyOptions(datasets=(Path(dataset_root),), episode=episode),
-                                        env_kwargs=kwargs, rerun_dir=rerun_dir, progress=progress)]
+    rows = [t.row() for t in run_trials_parallel("pour", "dinobot" if baseline else "replay",
+                                                 [Episode(seed + i) for i in range(trials)],
+                                                 PolicyOptions(datasets=(Path(dataset_root),), episode=episode),
+                                                 workers=workers, env_kwargs=kwargs, rerun_dir=rerun_dir,
+                                                 progress=progress)]
     return {"dataset": str(dataset_root), "depth_noise": depth_noise, "trials": rows, "summary": summary(rows)}

@@ -14,7 +14,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -43,45 +42,67 @@ def _cells(demos: dict, main: str):
             yield "baseline", dm, (*own, lm), True
 
 
-def _policies(datasets: dict, refs: dict, env_info) -> dict:
-    """One policy per (demo material, baseline?): replay of that demo, or retrieval among all demos."""
-    from lfd.policies.replay import PourPlanner
+def _run_cell(job: tuple) -> list[dict]:
+    """One cell's trials, in this process or a pool's: the env and the policy made from the
+    datasets as `lfd eval run` makes them (replay of the cell's demo, or retrieval among all)."""
+    from lfd.eval.pour import env_kwargs_for
+    from lfd.eval.runner import Episode, run_trials
+    from lfd.policies import PolicyOptions
+    from lfd.policies.pour import load_demo
 
-    library = list(refs.values())
-    return {(m, base): PourPlanner(env_info, refs[m], library=library if base else None)
-            for m in datasets for base in (False, True)}
+    datasets, (table, dm, cell, base), trials, seed, rrd, depth_noise = job
+    roots = tuple(Path(r) for r in datasets.values()) if base else (Path(datasets[dm]),)  # retrieval: all, in order
+    name = "dinobot" if base else "replay"
+    episodes = [Episode(seed + i, name=f"{table}_{'_'.join(cell)}_{seed + i}") for i in range(trials)]
+    return [{**t.row(), "table": table, "demo_material": dm, "policy": "dinobot" if base else "ours"}
+            for t in run_trials("pour", name, episodes, PolicyOptions(datasets=roots),
+                                env_kwargs={**env_kwargs_for(load_demo(datasets[dm]), *cell), "depth_noise": depth_noise},
+                                rerun_dir=rrd)]
+
+
+def _in_order(jobs: list[tuple], workers: int):
+    """`_run_cell` of each job, yielded in job order: in this process, or over `workers` spawned
+    processes (each trial is seeded, so the rows are the same either way; only cpu_s differs)."""
+    if workers <= 1:
+        yield from map(_run_cell, jobs)
+        return
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    from lfd.eval.runner import _worker_init
+
+    with cf.ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                                initargs=(1,)) as pool:
+        yield from pool.map(_run_cell, jobs)
 
 
 def run_tables(datasets: dict[str, str | Path], trials: int = 3, seed: int = 0, out_dir="eval/results",
-               rerun_dir=None, progress: bool = True, command: str = "") -> dict:
-    """Run every cell `trials` times (placement seeds seed..seed+trials-1); write pour.{json,md} + PNGs."""
+               rerun_dir=None, progress: bool = True, command: str = "", workers: int = 1,
+               depth_noise: str | None = None) -> dict:
+    """Run every cell `trials` times (placement seeds seed..seed+trials-1), the cells over
+    `workers` processes, the live depth with `depth_noise`'s sensor model (None: perfect); write
+    pour.{json,md} + PNGs."""
     from tqdm import tqdm
 
-    import lfd.envs as E
-    from lfd.eval.pour import demo_choice, env_kwargs_for
-    from lfd.eval.runner import Episode, run_trials
-    from lfd.policies.pour import load_demo
+    from lfd.eval.pour import demo_choice
 
-    refs = {m: load_demo(root) for m, root in datasets.items()}
     demos = {m: dict(zip(("source", "target", "material"), demo_choice(root, 0))) for m, root in datasets.items()}
     main = next(iter(datasets))
     cells = list(_cells(demos, main))
     out_dir = Path(out_dir)   # made when the tables are written (a failure leaves no empty folder)
     own_cell = (demos[main]["source"], demos[main]["target"], demos[main]["material"])
-    probe = E.make("pour", **env_kwargs_for(refs[main], *own_cell))
-    policies = _policies(datasets, refs, probe.unwrapped.env_info)
-    probe.close()
-    rows, t0 = [], time.process_time()
-    bar = tqdm(total=len(cells) * trials, desc="eval pour tables", disable=not progress)
-    for table, dm, cell, base in cells:
-        name = "dinobot" if base else "replay"
-        rrd = rerun_dir if dm == main and cell == own_cell else None
-        episodes = [Episode(seed + i, name=f"{table}_{'_'.join(cell)}_{seed + i}") for i in range(trials)]
-        for t in run_trials("pour", name, episodes, env_kwargs=env_kwargs_for(refs[dm], *cell), rerun_dir=rrd,
-                            policy_obj=policies[(dm, base)], on_trial=lambda done: bar.update(1)):
-            rows.append({**t.row(), "table": table, "demo_material": dm, "policy": "dinobot" if base else "ours"})
+    plain = {m: str(r) for m, r in datasets.items()}
+    jobs = [(plain, c, trials, seed, rerun_dir if c[1] == main and c[2] == own_cell else None, depth_noise)
+            for c in cells]
+    rows = []
+    bar = tqdm(total=len(cells) * trials, desc=f"eval pour tables ({workers} workers)" if workers > 1 else
+               "eval pour tables", disable=not progress)
+    for cell_rows in _in_order(jobs, workers):
+        rows += cell_rows
+        bar.update(len(cell_rows))
+        cpu = sum(r["cpu_s"] for r in rows)   # the trials' own, whichever process ran them
         # after each cell, pour.json holds the rows so far: a run cut short keeps what it measured
-        res = _result(rows, datasets, trials, seed, time.process_time() - t0, own_cell)
+        res = _result(rows, datasets, trials, seed, cpu, own_cell) | {"depth_noise": depth_noise}
         atomic_write(out_dir / "pour.json", json.dumps({**res, "command": command}, indent=1, default=str) + "\n")
     bar.close()
     plot_curves(rows, demos[main], out_dir / "pour_curves.png")
@@ -95,10 +116,11 @@ def _result(rows, datasets, trials, seed, cpu, own) -> dict:
 
 
 def _rate(rows) -> str:
+    """A cell: the thesis's success (clean: no piece spilled), then the 75 % rule's."""
     if not rows:
         return "-"
-    k = sum(r["success"] for r in rows)
-    return f"{100 * k / len(rows):.0f}% ({k}/{len(rows)})"
+    k, c = sum(r["success"] for r in rows), sum(r["clean"] for r in rows)
+    return f"{100 * c / len(rows):.0f}% ({c}/{len(rows)}) · {100 * k / len(rows):.0f}%"
 
 
 def _grid(rows, rkey, ckey, rvals, cvals, title, rname, cname) -> list[str]:
@@ -133,8 +155,14 @@ def markdown(res: dict) -> str:
     mats = list(res["datasets"])
     main = mats[0]
     kind = lambda n: container_spec(n).kind  # noqa: E731
+    noise = res.get("depth_noise")
     lines = [f"N = {res['trials_per_cell']} trials per cell, placement seeds {res['seed']}..{res['seed'] + res['trials_per_cell'] - 1}; "
-             f"total CPU {res['cpu_s'] / 60:.1f} min ({len(rows)} trials).", "",
+             f"total CPU {res['cpu_s'] / 60:.1f} min ({len(rows)} trials).  The policy sees the front camera as "
+             "calibrated (never the simulator's) and the live depth "
+             + (f"with the depth sensor's noise (`{noise}`)" if noise else "without sensor noise")
+             + "; the grasp holds by contact and friction alone (no weld).", "",
+             "Table cells: **clean** successes (the thesis's success: no piece spilled), then successes by the "
+             f"{100 * res['success_share']:.0f}% rule.", "",
              f"**Success**: at least {100 * res['success_share']:.0f}% of the pieces end in the target "
              "(`lfd.eval.metrics.is_success`). *Clean*: success with no piece spilled. Spillage: share of pieces "
              "outside both containers. Deviation: poured fraction minus the demo's task (all pieces poured). "

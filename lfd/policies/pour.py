@@ -14,6 +14,7 @@ vectors on the left (`action` rotvec t: world-frame rotation from frame t to t +
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -124,17 +125,76 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> lis
     return out
 
 
-def match_roles(live: list[Cyl], demo: DemoRef) -> tuple[Cyl, Cyl]:
-    """(source, target) among the live cylinders: the pair whose sizes best match the demo's
-    source and target (sum of |log ratio| of radius and height).  Rule stated in eval/README."""
+# The container words of a task text, by what each looks like to the camera (`shape_kind`), and
+# the size words that tell two of one kind apart.
+KIND_WORDS = {"bottle": ("bottle", "bottles", "flask"), "bowl": ("bowl", "bowls", "basin"),
+              "cup": ("cup", "cups", "mug", "mugs", "glass", "beaker", "tumbler")}
+SIZE_WORDS = {-1: ("small", "smaller", "smallest", "little", "short", "shorter"),
+              1: ("large", "larger", "largest", "big", "bigger", "biggest", "tall", "taller")}
+NECK_SHARE = 0.75      # a top narrower than this share of the body's radius is a neck: a bottle
+BOTTLE_ASPECT = 1.6    # or a container taller than this many times its width (neck and shoulder
+                       # over a body; a cup is about as tall as wide): a sensor's depth noise hides a neck
+BOWL_ASPECT = 0.75     # a container less tall than this share of its width is a bowl
+
+
+def shape_kind(c: Cyl) -> str:
+    """What a perceived cylinder is, by the words' own meaning: a bottle's top (its neck) is much
+    narrower than its body, or it is much taller than wide; a bowl is wider than it is tall; any
+    other container is a cup."""
+    top = c.top_radius if np.isfinite(c.top_radius) else c.radius
+    if top < NECK_SHARE * c.radius or c.height > BOTTLE_ASPECT * 2.0 * c.radius:
+        return "bottle"
+    if c.height < BOWL_ASPECT * 2.0 * c.radius:
+        return "bowl"
+    return "cup"
+
+
+def _named(phrase: str) -> tuple[str, int] | None:
+    words = re.findall(r"[a-z]+", phrase)
+    kind = next((k for k, ws in KIND_WORDS.items() if any(w in ws for w in words)), None)
+    size = next((s for s, ws in SIZE_WORDS.items() if any(w in ws for w in words)), 0)
+    return None if kind is None else (kind, size)
+
+
+def task_roles(task: str | None) -> tuple[tuple[str, int], tuple[str, int]] | None:
+    """The (kind, size) of the source and of the target a task text names, as in "pour the beads
+    from the small cup into the bowl" (size -1 small, +1 large, 0 not said); None unless it names
+    a container kind on both sides of from ... into (or to, onto, in)."""
+    m = re.search(r"\bfrom\b(.*?)\b(?:into|onto|to|in)\b(.*)", (task or "").lower())
+    if m is None:
+        return None
+    src, tgt = _named(m.group(1)), _named(m.group(2))
+    return (src, tgt) if src and tgt else None
+
+
+def _size_cost(c: Cyl, d: Cyl) -> float:
+    return abs(np.log(c.radius / d.radius)) + abs(np.log(c.height / d.height))
+
+
+def match_roles(live: list[Cyl], demo: DemoRef, task: str | None = None) -> tuple[Cyl, Cyl]:
+    """(source, target) among the live cylinders.  When `task` names both (`task_roles`): a pair
+    of the named kinds (`shape_kind`), the smaller or larger of a kind where the text says so;
+    otherwise, or when no live pair has the named kinds, the pair whose sizes best match the demo's
+    source and target (sum of |log ratio| of radius and height; among the named pairs, the tie
+    break).  Rule stated in eval/README."""
     if len(live) < 2:
         raise ValueError(f"live observation has {len(live)} container(s); need a source and a target")
-
-    def cost(c: Cyl, d: Cyl) -> float:
-        return abs(np.log(c.radius / d.radius)) + abs(np.log(c.height / d.height))
-
     pairs = [(i, j) for i in range(len(live)) for j in range(len(live)) if i != j]
-    i, j = min(pairs, key=lambda p: cost(live[p[0]], demo.source) + cost(live[p[1]], demo.target))
+    named = task_roles(task)
+    if named is not None:
+        kinds = [shape_kind(c) for c in live]
+        volume = [c.radius ** 2 * c.height for c in live]
+
+        def wrong_size(i: int, want: tuple[str, int]) -> int:
+            same = [volume[k] for k in range(len(live)) if kinds[k] == want[0]]
+            return int(want[1] != 0 and volume[i] != (min(same) if want[1] < 0 else max(same)))
+
+        fits = [p for p in pairs if kinds[p[0]] == named[0][0] and kinds[p[1]] == named[1][0]]
+        if fits:
+            i, j = min(fits, key=lambda p: (wrong_size(p[0], named[0]) + wrong_size(p[1], named[1]),
+                                            _size_cost(live[p[0]], demo.source) + _size_cost(live[p[1]], demo.target)))
+            return live[i], live[j]
+    i, j = min(pairs, key=lambda p: _size_cost(live[p[0]], demo.source) + _size_cost(live[p[1]], demo.target))
     return live[i], live[j]
 
 
@@ -216,8 +276,10 @@ class PourPolicy:
                  sides: tuple[float, ...] = (-1.0, 1.0)) -> None:
         self.demo, self.align, self.yaws, self.sides = demo, align, yaws, sides
 
-    def plan(self, live: list[Cyl], home_tcp) -> list[PourPlan]:
-        src, tgt = match_roles(live, self.demo)
+    def plan(self, live: list[Cyl], home_tcp, task: str | None = None) -> list[PourPlan]:
+        """Every grasp candidate's plan; `task`: the command, whose container words choose the
+        roles (`match_roles`)."""
+        src, tgt = match_roles(live, self.demo, task)
         start = aligned_start(src, tgt, self.demo) if self.align else src.center.copy()
         centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec)
         towards = tgt.center - start if self.align else self.demo.target.center - self.demo.source.center

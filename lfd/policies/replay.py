@@ -78,7 +78,7 @@ class PourPlanner:
             yaws = (float(self.hand_yaw),) if self.hand_yaw else (1.0, -1.0)
             sides = (float(self.rim_side),) if self.rim_side else (-1.0, 1.0)
             plans = PourPolicy(used, align=self.library is None, yaws=yaws,
-                               sides=sides).plan(live, Pose(ee[:3, 3], ee[:3, :3]))
+                               sides=sides).plan(live, Pose(ee[:3, 3], ee[:3, :3]), task)
         except ValueError as exc:   # fewer than two containers seen
             self._report.error = str(exc)
             return

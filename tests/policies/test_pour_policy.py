@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from lfd.policies.pour import (Cyl, DemoRef, aligned_start, grasp_candidates, match_roles, reference_path,
+from lfd.policies.pour import (Cyl, DemoRef, aligned_start, grasp_candidates, match_roles, reference_path, shape_kind,
+                               task_roles,
                                top_radius, MAX_OPENING)
 
 
@@ -42,6 +43,28 @@ def test_match_roles_by_size_either_order():
     assert match_roles([large, small], demo) == (small, large)
     with pytest.raises(ValueError):
         match_roles([small], demo)
+
+
+def test_the_task_words_choose_the_roles_where_sizes_would_not():
+    demo = _demo()                                   # cup_small -> cup_large by size
+    up = np.array([0, 0, 1.0])
+    small = Cyl(np.array([0.6, 0.1, 0.8]), up, 0.049, 0.099, top_radius=0.05)
+    large = Cyl(np.array([0.3, 0.0, 0.81]), up, 0.057, 0.121, top_radius=0.058)
+    bottle = Cyl(np.array([0.4, 0.2, 0.84]), up, 0.042, 0.17, top_radius=0.027)
+    bowl = Cyl(np.array([0.5, -0.1, 0.79]), up, 0.075, 0.066, top_radius=0.085)
+    assert [shape_kind(c) for c in (small, large, bottle, bowl)] == ["cup", "cup", "bottle", "bowl"]
+    noisy_bottle = Cyl(bottle.center, up, 0.038, 0.168, top_radius=0.04)   # noise hid the neck (seen)
+    assert shape_kind(noisy_bottle) == "bottle"
+    assert task_roles("pour the beads from the cup large into the cup small") == (("cup", 1), ("cup", -1))
+    assert task_roles("pour the beads into the bowl") is None          # no source named: sizes decide
+    assert task_roles("pour from the thing into the bowl") is None
+    # the larger cup into the smaller: sizes alone take it the other way round
+    assert match_roles([small, large], demo) == (small, large)
+    assert match_roles([small, large], demo, "pour the beads from the large cup into the small mug") == (large, small)
+    assert match_roles([bowl, bottle], demo, "pour from the bowl into the bottle") == (bowl, bottle)
+    assert match_roles([bottle, bowl], demo, "pour from the bowl to the bottle") == (bowl, bottle)
+    # a kind that is not in view: the size rule, as without a task
+    assert match_roles([small, large], demo, "pour from the bottle into the bowl") == (small, large)
 
 
 def test_grasps_pinch_the_rim_or_take_a_narrow_top_whole():

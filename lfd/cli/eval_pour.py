@@ -6,10 +6,13 @@
     lfd eval pour --dataset outputs/pour/ds_beads outputs/pour/ds_pingpong --trials 10 --seed 7000 --workers 2
 
 Each trial places the containers at seeded new positions, renders one RGB-D frame, fits cylinders
-with lfd.perception (never the sim's truth), picks the source by size, aligns it to the target as
-in the demo's first frame (§6.2) and replays the demo's per-frame displacements and rotations
-(§6.3) through damped-least-squares IK on the Panda.  Success: at least 75% of the pieces end in
-the target.  The first --dataset is the main demo (Table 9.1); one dataset per material fills
+with lfd.perception (never the sim's truth), takes the source and the target the task names ("pour
+the beads from the bowl into the small cup": a bottle has a neck or is much taller than wide, a
+bowl is wider than tall, small and large tell two of a kind apart; by size where the task names
+none), aligns it to the target as in the demo's first frame (§6.2) and replays the demo's
+per-frame displacements and rotations (§6.3) through damped-least-squares IK on the Panda.
+Success: at least 75% of the pieces end in the target; clean (the thesis's success): and none
+spilled.  The first --dataset is the main demo (Table 9.1); one dataset per material fills
 Table 9.2; the DINOBot-style baseline retrieves among all of them.
 """
 

@@ -49,6 +49,7 @@ class ContainerObservation:
     surface: Cylinder | None = None        # world (or camera) frame
     enclosing: Cylinder | None = None
     occluded_share: float = 0.0            # share of the outline behind nearer surfaces
+    foreign_share: float = 0.0             # share of the silhouette in another colour: contents seen
     valid: bool = False
     reason: str = ""
 
@@ -139,6 +140,7 @@ def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: Percep
     obs = ContainerObservation(frame.index, comp.bbox, comp.area, len(pts),
                                transform_points(T, centroid[None])[0] if T is not None else centroid)
     obs.occluded_share = occluded_share(depth, mask, c.depth_edge)
+    obs.foreign_share = 1.0 - float(np.count_nonzero(keep)) / max(int(np.count_nonzero(mask)), 1)
     if x == 0 or y == 0 or x + w == W or y + h == H:
         obs.reason = "touches the image border (partly out of view)"
     elif obs.occluded_share > f.max_occluded_boundary:

@@ -69,6 +69,7 @@ class ContainerTrack:
     area_px: np.ndarray        # (T,) int, mask pixels
     occluded_share: np.ndarray  # (T,)
     trajectory: Trajectory
+    foreign_share: np.ndarray | None = None   # (T,) share of the silhouette in another colour (contents)
 
 
 @dataclass
@@ -246,7 +247,8 @@ class ContainerPerception:
         return ContainerTrack(tid, "other", valid, reason, surface, enclosing,
                               np.array([0 if o is None else o.n_points for o in get], dtype=int),
                               np.array([0 if o is None else o.area_px for o in get], dtype=int),
-                              np.array([np.nan if o is None else o.occluded_share for o in get]), traj)
+                              np.array([np.nan if o is None else o.occluded_share for o in get]), traj,
+                              np.array([np.nan if o is None else o.foreign_share for o in get]))
 
 
 def perceive_demo(demo_dir: str | Path, cfg: PerceptionConfig | None = None, prompt: str | None = None,

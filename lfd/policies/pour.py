@@ -44,6 +44,7 @@ class Cyl:
     radius: float
     height: float
     top_radius: float = np.nan   # outer radius of the top (rim or neck), from the points
+    contents: float = 0.0        # share of its silhouette in another colour: what it holds, seen
 
     @property
     def top(self) -> np.ndarray:
@@ -121,7 +122,7 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> lis
             continue
         s = tr.surface
         c = Cyl(s.center[0], s.axis[0] / np.linalg.norm(s.axis[0]), float(s.radius[0]), float(s.height[0]))
-        out.append(Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c)))
+        out.append(Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c), float(tr.foreign_share[0])))
     return out
 
 
@@ -135,6 +136,8 @@ NECK_SHARE = 0.75      # a top narrower than this share of the body's radius is 
 BOTTLE_ASPECT = 1.6    # or a container taller than this many times its width (neck and shoulder
                        # over a body; a cup is about as tall as wide): a sensor's depth noise hides a neck
 BOWL_ASPECT = 0.75     # a container less tall than this share of its width is a bowl
+CONTENTS_SEEN = 0.02   # a container shows its contents when this much more of its silhouette is in
+                       # another colour (beads in a bowl: 11-14 %; inside a cup, hidden: under 1 %)
 
 
 def shape_kind(c: Cyl) -> str:
@@ -173,10 +176,11 @@ def _size_cost(c: Cyl, d: Cyl) -> float:
 
 def match_roles(live: list[Cyl], demo: DemoRef, task: str | None = None) -> tuple[Cyl, Cyl]:
     """(source, target) among the live cylinders.  When `task` names both (`task_roles`): a pair
-    of the named kinds (`shape_kind`), the smaller or larger of a kind where the text says so;
-    otherwise, or when no live pair has the named kinds, the pair whose sizes best match the demo's
-    source and target (sum of |log ratio| of radius and height; among the named pairs, the tie
-    break).  Rule stated in eval/README."""
+    of the named kinds (`shape_kind`), the smaller or larger of a kind where the text says so, and
+    between two alike the one whose contents show (`Cyl.contents`, `CONTENTS_SEEN` more than the
+    other's: the source holds the material) as the source; otherwise, or when no live pair has the named kinds, the pair whose sizes best
+    match the demo's source and target (sum of |log ratio| of radius and height; among the named
+    pairs, the last tie break).  Rule stated in eval/README."""
     if len(live) < 2:
         raise ValueError(f"live observation has {len(live)} container(s); need a source and a target")
     pairs = [(i, j) for i in range(len(live)) for j in range(len(live)) if i != j]
@@ -192,6 +196,7 @@ def match_roles(live: list[Cyl], demo: DemoRef, task: str | None = None) -> tupl
         fits = [p for p in pairs if kinds[p[0]] == named[0][0] and kinds[p[1]] == named[1][0]]
         if fits:
             i, j = min(fits, key=lambda p: (wrong_size(p[0], named[0]) + wrong_size(p[1], named[1]),
+                                            int(live[p[1]].contents > live[p[0]].contents + CONTENTS_SEEN),
                                             _size_cost(live[p[0]], demo.source) + _size_cost(live[p[1]], demo.target)))
             return live[i], live[j]
     i, j = min(pairs, key=lambda p: _size_cost(live[p[0]], demo.source) + _size_cost(live[p[1]], demo.target))

@@ -1,5 +1,7 @@
 """Pour policy pieces: action integration, alignment, role matching, grasps, retrieval."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -63,6 +65,12 @@ def test_the_task_words_choose_the_roles_where_sizes_would_not():
     assert match_roles([small, large], demo, "pour the beads from the large cup into the small mug") == (large, small)
     assert match_roles([bowl, bottle], demo, "pour from the bowl into the bottle") == (bowl, bottle)
     assert match_roles([bottle, bowl], demo, "pour from the bowl to the bottle") == (bowl, bottle)
+    # two alike: the one whose contents show is the source (beads seen in a bowl), a pixel or two is not
+    full, empty = replace(bowl, contents=0.12), replace(bowl, center=np.array([0.3, 0.1, 0.79]), radius=0.074)
+    assert match_roles([empty, full], demo, "pour the beads from the bowl into the bowl") == (full, empty)
+    speck = replace(empty, contents=0.004)
+    by_size = match_roles([bowl, empty], demo, "from the bowl into the bowl")[0] is bowl
+    assert (match_roles([bowl, speck], demo, "from the bowl into the bowl")[0] is bowl) == by_size
     # a kind that is not in view: the size rule, as without a task
     assert match_roles([small, large], demo, "pour from the bottle into the bowl") == (small, large)
 

@@ -11,8 +11,8 @@ the beads from the bowl into the small cup": a bottle has a neck or is much tall
 bowl is wider than tall, small and large tell two of a kind apart; by size where the task names
 none), aligns it to the target as in the demo's first frame (§6.2) and replays the demo's
 per-frame displacements and rotations (§6.3) through damped-least-squares IK on the Panda.
-Success: at least 75% of the pieces end in the target; clean (the thesis's success): and none
-spilled.  The first --dataset is the main demo (Table 9.1); one dataset per material fills
+Success: at least 75% of the pieces end in the target; clean (the thesis's success): that, with
+no piece spilled.  The first --dataset is the main demo (Table 9.1); one dataset per material fills
 Table 9.2; the DINOBot-style baseline retrieves among all of them.
 """
 

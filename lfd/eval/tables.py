@@ -54,9 +54,9 @@ def _run_cell(job: tuple) -> list[dict]:
     roots = tuple(Path(r) for r in datasets.values()) if base else (Path(datasets[dm]),)  # retrieval: all, in order
     name = "dinobot" if base else "replay"
     episodes = [Episode(seed + i, name=f"{table}_{'_'.join(cell)}_{seed + i}") for i in range(trials)]
+    env_kwargs = {**env_kwargs_for(load_demo(datasets[dm]), *cell), "depth_noise": depth_noise}
     return [{**t.row(), "table": table, "demo_material": dm, "policy": "dinobot" if base else "ours"}
-            for t in run_trials("pour", name, episodes, PolicyOptions(datasets=roots),
-                                env_kwargs={**env_kwargs_for(load_demo(datasets[dm]), *cell), "depth_noise": depth_noise},
+            for t in run_trials("pour", name, episodes, PolicyOptions(datasets=roots), env_kwargs=env_kwargs,
                                 rerun_dir=rrd)]
 
 

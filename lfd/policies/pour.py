@@ -177,10 +177,11 @@ def _size_cost(c: Cyl, d: Cyl) -> float:
 def match_roles(live: list[Cyl], demo: DemoRef, task: str | None = None) -> tuple[Cyl, Cyl]:
     """(source, target) among the live cylinders.  When `task` names both (`task_roles`): a pair
     of the named kinds (`shape_kind`), the smaller or larger of a kind where the text says so, and
-    between two alike the one whose contents show (`Cyl.contents`, `CONTENTS_SEEN` more than the
-    other's: the source holds the material) as the source; otherwise, or when no live pair has the named kinds, the pair whose sizes best
-    match the demo's source and target (sum of |log ratio| of radius and height; among the named
-    pairs, the last tie break).  Rule stated in eval/README."""
+    of two alike the one whose contents show (`Cyl.contents`, `CONTENTS_SEEN` more than the
+    other's: the source holds the material) as the source.  Otherwise, or when no live pair has
+    the named kinds: the pair whose sizes best match the demo's source and target (sum of |log
+    ratio| of radius and height; among the named pairs, the last tie break).  Rule stated in
+    eval/pour_recipe.md."""
     if len(live) < 2:
         raise ValueError(f"live observation has {len(live)} container(s); need a source and a target")
     pairs = [(i, j) for i in range(len(live)) for j in range(len(live)) if i != j]

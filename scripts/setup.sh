@@ -49,7 +49,7 @@ extras=""
 # The Panda (pour, pick and sort scenes, `lfd demo`): from $MENAGERIE_ROOT when set, else downloaded
 # into mujoco-menagerie's cache.  A machine that cannot reach the download still gets a working venv;
 # setup says what to do, and the commands that need the Panda exit 2 with the same advice.
-if [[ -z "${MENAGERIE_ROOT:-}" ]] && ! .venv/bin/lfd models list 2>/dev/null | grep -q '^panda \+present'; then
+if [[ -z "${MENAGERIE_ROOT:-}" && ! -f "$(.venv/bin/lfd models path panda)" ]]; then
   .venv/bin/lfd models fetch panda \
     || echo "setup: warning: the Panda could not be downloaded; set MENAGERIE_ROOT to a mujoco_menagerie checkout (e.g. export MENAGERIE_ROOT=../shared/menagerie) before \`lfd demo\`" >&2
 fi

@@ -6,10 +6,14 @@ the bins of their colour or length, perceiving the table again after every actio
     row["failed_grasps"], row["total_failures"], row["sorted"]
 
 Methods: `naive` picks and places every brick it sees, whatever its region's state (the seed's
-baseline); `ours` picks the graspable bricks first (no close neighbour, or lying on top of others;
-a known length; room for both fingers), those of uncluttered regions before the others, and
+baseline); `ours` picks the graspable bricks first (no close neighbour and one layer high; a
+known length; room for both fingers), those of uncluttered regions before the others, and
 otherwise tumbles a piled region (along the smaller extent, then the other axis, then a spread)
-or spreads another, then perceives again (`_choose` has the rules that stop it pushing forever).
+or spreads another, then perceives again (`_choose` has the rules that stop it pushing forever;
+a brick lying on top of others waits for the tumbles: a top-down grasp of one tilted on the
+layer below slipped off it more often than not).  A second pick at a place starts from the next
+grasp place (`grasp_pose`'s `first`), and where every brick left was given up a spread moves
+them, so they are tried again (MAX_LOOSEN at a place).
 After every action the robot waits, still, until the bricks rest (at most SETTLE_S).  Both
 methods use the same pick and place (`lfd.policies.sort_primitives.pick_place`); `naive` closes
 the fingers at a brick's seen centre, `ours` where they have room (`grasp_pose`), a long brick
@@ -41,9 +45,9 @@ from lfd.sim.bricks import BINS, SORT_KEYS
 MAX_ACTIONS_PER_BRICK = 3
 SETTLE_S = 1.0           # the longest the robot waits after an action for the bricks to rest
 MAX_TRIES = 2            # picks at one place before the robot gives up on a brick still seen there
-MAX_PUSHES = 3           # spreads or tumbles of one region before its bricks are picked as seen
-ON_TOP = 0.016           # m: a brick's underside this high rests on another (one on its side: 12 mm)
-MAX_STREAK = 6           # spreads or tumbles in a row (anywhere) before the next brick is picked as seen
+MAX_PUSHES = 5           # spreads or tumbles of one region before its bricks are picked as seen
+MAX_LOOSEN = 2           # spreads at a place where every brick left was given up (then they are tried again)
+MAX_STREAK = 10          # spreads or tumbles in a row (anywhere) before the next brick is picked as seen
 
 
 class _Trial:
@@ -138,7 +142,7 @@ class _Memory:
     TOL = 0.025          # m: two bricks side by side are 32 mm apart or more; a brick tried again drifts less
 
     def __init__(self) -> None:
-        self.places: list[list] = []        # [xy, picks, pushes]
+        self.places: list[list] = []        # [xy, picks, pushes, spreads of bricks given up there]
         self.streak = 0                      # pushes since the last pick
 
     def _at(self, xy, new: bool = False) -> list:
@@ -147,15 +151,21 @@ class _Memory:
             if np.linalg.norm(e[0] - xy) < self.TOL:
                 return e
         if new:
-            self.places.append([xy, 0, 0])
+            self.places.append([xy, 0, 0, 0])
             return self.places[-1]
-        return [xy, 0, 0]
+        return [xy, 0, 0, 0]
 
     def picks(self, xy) -> int:
         return self._at(xy)[1]
 
     def pushes(self, xy) -> int:
         return self._at(xy)[2]
+
+    def loosen(self, xy) -> bool:
+        """Whether bricks given up at xy get a spread (MAX_LOOSEN at a place), counted here."""
+        e = self._at(xy, new=True)
+        e[3] += 1
+        return e[3] <= MAX_LOOSEN
 
     def add(self, xy, picks: int = 0, pushes: int = 0) -> None:
         e = self._at(xy, new=True)
@@ -164,7 +174,7 @@ class _Memory:
         self.streak = self.streak + pushes if not picks else 0
 
 
-def _grasps(seen, method: str) -> dict:
+def _grasps(seen, method: str, memory: _Memory) -> dict:
     """Per seen brick the (yaw, along) to grasp it at (`grasp_pose`), None where the fingers have no
     room (`ours`); `naive` grasps each as seen, at its centre across its short side."""
     from lfd.policies.sort_primitives import grasp_pose
@@ -175,30 +185,30 @@ def _grasps(seen, method: str) -> dict:
     owner = np.full(len(seen.points), -1)
     for k, b in enumerate(seen.bricks):
         owner[b.points] = k
-    return {k: grasp_pose(b, seen.points[(owner >= 0) & (owner != k)], TABLE_HEIGHT) for k, b in enumerate(seen.bricks)}
+    return {k: grasp_pose(b, seen.points[(owner >= 0) & (owner != k)], TABLE_HEIGHT, first=memory.picks(b.centre))
+            for k, b in enumerate(seen.bricks)}
 
 
 def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, object]:
     """The next action: ("pick", brick) | ("spread", region) | ("tumble", region) | ("none", None).
     Never a brick out of the arm's reach or one tried MAX_TRIES times where it still lies.  `naive`
     picks the first seen.  `ours` picks a graspable brick (a known length, room for both fingers:
-    `grasps[k]` not None; and no close neighbour and one layer high, or lying on top of others),
-    those of uncluttered regions first;
-    else tumbles a piled region or spreads another that holds bricks it cannot grasp; it picks as
-    seen, the highest brick first, in a region of one brick of a known length, after MAX_PUSHES
-    at one region, or after MAX_STREAK pushes in a row."""
+    `grasps[k]` not None; and no close neighbour and one layer high), those of uncluttered regions
+    first; else tumbles a piled region or spreads another that holds bricks it cannot grasp; it
+    picks as seen in a region of one brick of a known length, after MAX_PUSHES at one region, or
+    after MAX_STREAK pushes in a row: a brick with room for the fingers and a known length first,
+    then the highest.  Where every brick left was given up, it spreads their region (MAX_LOOSEN
+    times at a place) before it stops."""
     from lfd.perception.bricks import PILED_HEIGHT
-    from lfd.policies.sort_primitives import base_z, in_workspace
-    from lfd.sim.bricks import TABLE_HEIGHT
+    from lfd.policies.sort_primitives import in_workspace
 
     ok = [k for k, b in enumerate(seen.bricks) if memory.picks(b.centre) < MAX_TRIES and in_workspace(b.centre[:2])]
     if method == "naive" or not seen.regions:
         return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
     order = ("uncluttered", "cluttered", "piled")
     state = {k: seen.regions[seen.bricks[k].region].state if seen.bricks[k].region >= 0 else "uncluttered" for k in ok}
-    def free(b, k) -> bool:      # flat or on its side with no close neighbour, or lying on top of others
-        alone = b.neighbours == 0 and b.top < PILED_HEIGHT
-        return grasps[k] is not None and bool(b.studs) and (alone or base_z(b, TABLE_HEIGHT) > ON_TOP)
+    def free(b, k) -> bool:      # flat or on its side, with no close neighbour
+        return grasps[k] is not None and bool(b.studs) and b.neighbours == 0 and b.top < PILED_HEIGHT
 
     free_ks = [k for k in ok if free(seen.bricks[k], k)]
     if free_ks:
@@ -209,9 +219,18 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
             continue
         alone = len(region.bricks) == 1 and members[0].studs      # on its side, or tilted: pushing will not help
         if alone or memory.pushes(region.box[0]) >= MAX_PUSHES or memory.streak >= MAX_STREAK:
-            return "pick", max(members, key=lambda b: b.top)
+            return "pick", max(members, key=lambda b: (grasps[_index(seen, b)] is not None and bool(b.studs), b.top))
         return ("tumble" if region.state == "piled" else "spread"), region
-    return ("pick", seen.bricks[ok[0]]) if ok else ("none", None)
+    if ok:
+        return "pick", seen.bricks[ok[0]]
+    for b in seen.bricks:        # given up where they lie: a spread moves them, and they are tried again
+        if b.region >= 0 and in_workspace(b.centre[:2]) and memory.loosen(b.centre):
+            return "spread", seen.regions[b.region]
+    return "none", None
+
+
+def _index(seen, brick) -> int:
+    return next(i for i, b in enumerate(seen.bricks) if b is brick)
 
 
 def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, grasps: dict) -> bool:
@@ -221,7 +240,7 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
 
     if action == "pick":
         b = _bin_for(target, key)
-        k = next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target)
+        k = _index(seen, target)
         yaw, along = grasps.get(k) or (None, 0.0)       # None: picked as seen, though the fingers lack room
         wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
                          open_grip=trial.ctl.grip_for(grasp_width(target)), along=along)
@@ -334,7 +353,7 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
         record.begin(trial, f"sort the bricks by {key} into their bins")
     for k in range(MAX_ACTIONS_PER_BRICK * n_bricks):
         seen = _on_table(trial.observe())
-        grasps = _grasps(seen, method)
+        grasps = _grasps(seen, method, memory)
         action, target = _choose(seen, method, memory, grasps)
         _log_step(rec, k, seen, action, target)
         if action == "none":

@@ -89,7 +89,8 @@ def base_z(brick, table_z: float) -> float:
     return max(0.0, float(brick.centre[2]) - 0.0192 - table_z)
 
 
-def grasp_pose(brick, points: np.ndarray, table_z: float, min_points: int = 3) -> tuple[float, float] | None:
+def grasp_pose(brick, points: np.ndarray, table_z: float, min_points: int = 3,
+               first: int = 0) -> tuple[float, float] | None:
     """(yaw, along) to grasp the brick at: the fingers closing across it at `yaw`, `along` metres
     from its centre along its long side, with both fingertips' footprints, at `grasp_width`, free
     of `points` (the other bricks' points, world) above where the fingertips come down to; None
@@ -98,7 +99,8 @@ def grasp_pose(brick, points: np.ndarray, table_z: float, min_points: int = 3) -
     last resort: two same-colour bricks that touch end to end are seen as one (the seed's
     clustering), and a grasp at the seen centre closed on both across their seam (a double
     grasp), while one at an end holds one of them (a true long brick holds there as well).  A
-    two-stud brick is held at its centre, at its own yaw or turned a quarter."""
+    two-stud brick is held at its centre, at its own yaw or turned a quarter.  `first`: the
+    place to try first, counted in that order (a retry after a failed pick: the next one)."""
     from lfd.perception.bricks import BRICK_WIDTH
 
     points = np.asarray(points)
@@ -109,6 +111,8 @@ def grasp_pose(brick, points: np.ndarray, table_z: float, min_points: int = 3) -
     end = brick.size[0] / 2 - BRICK_WIDTH / 2 if brick.size[0] > 1.5 * BRICK_WIDTH else 0.0
     places = ([(0, end), (0, -end), (0, 0.0)] if end else
               [(0, 0.0)] + ([(1, 0.0)] if brick.studs == 2 else []))
+    first %= len(places)
+    places = places[first:] + places[:first]
     for k, along in places:
         yaw = brick.yaw + k * np.pi / 2
         u = rel @ [-np.sin(yaw), np.cos(yaw)]            # along the closing axis

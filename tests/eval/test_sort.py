@@ -1,6 +1,6 @@
 """Brick-sorting trials (seed 004): one small cluttered scene per method, its Table I counts adding
 up, the same counts from the same seed in another process; grasps hold by friction (no weld in
-the scene)."""
+the scene); the choice rules of `ours` on hand-made seen scenes."""
 
 from __future__ import annotations
 
@@ -58,3 +58,64 @@ def test_recorded_trials_are_a_lerobot_dataset_with_their_counts(tmp_path):
     # trials in two processes: the same rows as in this one, recorded or not (same seed, same counts)
     assert run_trials(["cluttered"], ["ours"], ["colour"], trials=2, seed=3, n_bricks=2, progress=False,
                       workers=2)[0] == rows[0]
+
+
+def _seen(bricks, state="cluttered"):
+    """A perceived scene of SeenBricks in one region (no points: every grasp has room)."""
+    import cv2
+    import numpy as np
+
+    from lfd.perception.bricks import BrickScene, SeenRegion
+
+    for b in bricks:
+        b.region = 0
+    pts = np.array([b.centre[:2] for b in bricks], np.float32)
+    region = SeenRegion(state, list(range(len(bricks))), 1, 0.024, cv2.minAreaRect(np.r_[pts, pts + 0.001]))
+    return BrickScene(None, np.zeros((0, 3)), np.zeros(0, int), bricks, [region])
+
+
+def _seen_brick(xy, studs=2, neighbours=0, top=0.024):
+    import numpy as np
+
+    from lfd.perception.bricks import SeenBrick
+
+    length = {0: 0.1, 2: 0.0318, 4: 0.0638}[studs]
+    return SeenBrick("red", studs, np.array([xy[0], xy[1], 0.7795]), 0.0, (length, 0.0318), np.arange(0), top,
+                     neighbours=neighbours)
+
+
+def test_ours_picks_a_brick_the_fingers_have_room_for_before_a_higher_one():
+    """After MAX_PUSHES at a region, bricks are picked as seen: one with room for both fingers and
+    a known length before a higher one without."""
+    from lfd.eval.sort import MAX_PUSHES, _choose, _Memory
+
+    low, high = _seen_brick((0.50, 0.0), neighbours=1), _seen_brick((0.53, 0.0), neighbours=1, top=0.04)
+    seen = _seen([low, high])
+    memory = _Memory()
+    memory.add(seen.regions[0].box[0], pushes=MAX_PUSHES)
+    assert _choose(seen, "ours", memory, {0: (0.0, 0.0), 1: None}) == ("pick", low)
+    assert _choose(seen, "ours", memory, {0: None, 1: None}) == ("pick", high)
+
+
+def test_bricks_given_up_are_spread_then_tried_again_and_the_robot_stops():
+    """Every brick left was tried MAX_TRIES times where it lies: their region is spread MAX_LOOSEN
+    times at that place, then the robot stops."""
+    from lfd.eval.sort import MAX_LOOSEN, MAX_TRIES, _choose, _Memory
+
+    b = _seen_brick((0.50, 0.0), studs=0)
+    seen = _seen([b])
+    memory = _Memory()
+    memory.add(b.centre, picks=MAX_TRIES)
+    actions = [_choose(seen, "ours", memory, {0: None})[0] for _ in range(MAX_LOOSEN + 1)]
+    assert actions == ["spread"] * MAX_LOOSEN + ["none"]
+
+
+def test_a_retry_starts_from_the_next_grasp_place():
+    import numpy as np
+
+    from lfd.policies.sort_primitives import grasp_pose
+
+    b = _seen_brick((0.50, 0.0))
+    assert grasp_pose(b, np.zeros((0, 3)), 0.75) == (0.0, 0.0)
+    assert grasp_pose(b, np.zeros((0, 3)), 0.75, first=1) == (np.pi / 2, 0.0)     # a 2x2 turned a quarter
+    assert grasp_pose(b, np.zeros((0, 3)), 0.75, first=2) == (0.0, 0.0)

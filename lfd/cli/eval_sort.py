@@ -30,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scene", nargs="+", choices=LEVELS, default=["cluttered"], help="clutter level(s)")
     p.add_argument("--method", nargs="+", choices=("ours", "naive"), default=["ours", "naive"], help="method(s)")
     p.add_argument("--by", nargs="+", choices=("colour", "length"), default=["colour"], help="sort key(s)")
-    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "~30 s a trial here; split by --seed"), default=3,
+    p.add_argument("--trials", type=integer(1, MAX_TRIALS, "~60 s of CPU a trial of 24 bricks here; split by --seed"), default=3,
                    help="seeded scenes per (scene, method, key); both methods get the same scenes")
     p.add_argument("--seed", type=SEED, default=1000, help="scene i uses seed + i (default 1000)")
     p.add_argument("--bricks", type=integer(2, 24, "the seed's scenes hold 24"), default=24, help="bricks per scene")

@@ -10,8 +10,8 @@ baseline); `ours` picks the graspable bricks first (no close neighbour and one l
 known length; room for both fingers), those of uncluttered regions before the others, and
 otherwise tumbles a piled region (along the smaller extent, then the other axis, then a spread)
 or spreads another, then perceives again (`_choose` has the rules that stop it pushing forever;
-a brick lying on top of others waits for the tumbles: a top-down grasp of one tilted on the
-layer below slipped off it more often than not).  A second pick at a place starts from the next
+a brick lying on top of others waits for the tumbles: top-down grasps of such bricks, often
+tilted on the layer below, were 5 of the 19 failures on dev piles).  A second pick at a place starts from the next
 grasp place (`grasp_pose`'s `first`), and where every brick left was given up a spread moves
 them, so they are tried again (MAX_LOOSEN at a place).
 After every action the robot waits, still, until the bricks rest (at most SETTLE_S).  Both
@@ -379,7 +379,7 @@ def run_trial(level: str, method: str, key: str, seed: int, n_bricks: int = 24, 
 SEED_TABLE_I = {"uncluttered": {"naive": 13, "ours": 1}, "cluttered": {"naive": 15, "ours": 4},
                 "piled": {"naive": 13, "ours": 2}}   # failures of 24
 COLUMNS = ("failed_grasps", "double_same", "double_different", "failed_pickups", "total_failures", "sorted",
-           "spreads", "tumbles", "density", "sim_s_per_brick")
+           "wrong_bin", "spreads", "tumbles", "density", "sim_s_per_brick")
 
 
 def _run_job(args: tuple) -> dict:
@@ -456,6 +456,6 @@ def markdown(rows: list[dict]) -> str:
         paper = SEED_TABLE_I.get(level, {}).get(method, "")
         lines.append(f"| {level} | {key} | {method} | {len(rs)} | " + " | ".join(f"{v:.1f}" for v in means)
                      + f" | {paper} |")
-    lines += ["", "Means over the trials (failures and bricks of 24).  The seed's numbers are single PR2 runs "
-              "(naive 13 / 15 / 13, ours 1 / 4 / 2 failures)."]
+    lines += ["", "Means over the trials (failures and bricks of 24; `wrong_bin`: bricks in another class's bin, not "
+              "in the seed's sum).  The seed's numbers are single PR2 runs (naive 13 / 15 / 13, ours 1 / 4 / 2 failures)."]
     return "\n".join(lines)

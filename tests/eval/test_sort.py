@@ -80,7 +80,7 @@ def _seen_brick(xy, studs=2, neighbours=0, top=0.024):
     from lfd.perception.bricks import SeenBrick
 
     length = {0: 0.1, 2: 0.0318, 4: 0.0638}[studs]
-    return SeenBrick("red", studs, np.array([xy[0], xy[1], 0.7795]), 0.0, (length, 0.0318), np.arange(0), top,
+    return SeenBrick("red", studs, np.array([xy[0], xy[1], 0.7695]), 0.0, (length, 0.0318), np.arange(0), top,
                      neighbours=neighbours)
 
 
@@ -119,3 +119,16 @@ def test_a_retry_starts_from_the_next_grasp_place():
     assert grasp_pose(b, np.zeros((0, 3)), 0.75) == (0.0, 0.0)
     assert grasp_pose(b, np.zeros((0, 3)), 0.75, first=1) == (np.pi / 2, 0.0)     # a 2x2 turned a quarter
     assert grasp_pose(b, np.zeros((0, 3)), 0.75, first=2) == (0.0, 0.0)
+
+
+def test_a_brick_lying_on_others_waits_for_the_tumbles():
+    """A brick on top of a pile, with room for the fingers, is not picked while its region may
+    still be tumbled: the pile is tumbled first."""
+    import numpy as np
+
+    from lfd.eval.sort import _choose, _Memory
+
+    below, on_top = _seen_brick((0.50, 0.0), neighbours=1), _seen_brick((0.51, 0.0), neighbours=1, top=0.043)
+    on_top.centre = np.array([0.51, 0.0, 0.7695 + 0.0192])
+    seen = _seen([below, on_top], state="piled")
+    assert _choose(seen, "ours", _Memory(), {0: None, 1: (0.0, 0.0)}) == ("tumble", seen.regions[0])

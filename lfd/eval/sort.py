@@ -214,12 +214,13 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
     if free_ks:
         return "pick", seen.bricks[min(free_ks, key=lambda k: order.index(state[k]))]
     for r, region in sorted(enumerate(seen.regions), key=lambda e: -order.index(e[1].state)):
-        members = [seen.bricks[k] for k in ok if seen.bricks[k].region == r]
+        members = [k for k in ok if seen.bricks[k].region == r]
         if not members:
             continue
-        alone = len(region.bricks) == 1 and members[0].studs      # on its side, or tilted: pushing will not help
+        alone = len(region.bricks) == 1 and seen.bricks[members[0]].studs   # on its side, or tilted: no push helps
         if alone or memory.pushes(region.box[0]) >= MAX_PUSHES or memory.streak >= MAX_STREAK:
-            return "pick", max(members, key=lambda b: (grasps[_index(seen, b)] is not None and bool(b.studs), b.top))
+            k = max(members, key=lambda k: (grasps[k] is not None and bool(seen.bricks[k].studs), seen.bricks[k].top))
+            return "pick", seen.bricks[k]
         return ("tumble" if region.state == "piled" else "spread"), region
     if ok:
         return "pick", seen.bricks[ok[0]]
@@ -229,10 +230,6 @@ def _choose(seen, method: str, memory: _Memory, grasps: dict) -> tuple[str, obje
     return "none", None
 
 
-def _index(seen, brick) -> int:
-    return next(i for i, b in enumerate(seen.bricks) if b is brick)
-
-
 def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, grasps: dict) -> bool:
     """Execute one primitive; False when the arm could not reach it."""
     from lfd.policies.sort_primitives import bin_spot, grasp_width, pick_place, spread, tumble
@@ -240,7 +237,7 @@ def _act(trial: _Trial, action: str, target, seen, key: str, counts: Counter, gr
 
     if action == "pick":
         b = _bin_for(target, key)
-        k = _index(seen, target)
+        k = next(i for i, seen_brick in enumerate(seen.bricks) if seen_brick is target)
         yaw, along = grasps.get(k) or (None, 0.0)       # None: picked as seen, though the fingers lack room
         wps = pick_place(target, bin_spot(BINS[b], trial.drops[b]), TABLE_HEIGHT, start=trial.ctl.tcp()[0], yaw=yaw,
                          open_grip=trial.ctl.grip_for(grasp_width(target)), along=along)

@@ -61,27 +61,27 @@ def test_recorded_trials_are_a_lerobot_dataset_with_their_counts(tmp_path):
 
 
 def _seen(bricks, state="cluttered"):
-    """A perceived scene of SeenBricks in one region (no points: every grasp has room)."""
-    import cv2
+    """A perceived scene of seen bricks in one region (no points: every grasp has room)."""
     import numpy as np
 
-    from lfd.perception.bricks import BrickScene, SeenRegion
+    from lfd.perception.bricks import BrickScene
+    from tests.policies.test_sort_primitives import _region
 
     for b in bricks:
         b.region = 0
-    pts = np.array([b.centre[:2] for b in bricks], np.float32)
-    region = SeenRegion(state, list(range(len(bricks))), 1, 0.024, cv2.minAreaRect(np.r_[pts, pts + 0.001]))
+    region = _region(bricks)
+    region.state = state
     return BrickScene(None, np.zeros((0, 3)), np.zeros(0, int), bricks, [region])
 
 
 def _seen_brick(xy, studs=2, neighbours=0, top=0.024):
-    import numpy as np
+    """A flat brick on the table (`_brick` of the primitives' tests); studs 0: two seen as one."""
+    from dataclasses import replace
 
-    from lfd.perception.bricks import SeenBrick
+    from tests.policies.test_sort_primitives import _brick
 
-    length = {0: 0.1, 2: 0.0318, 4: 0.0638}[studs]
-    return SeenBrick("red", studs, np.array([xy[0], xy[1], 0.7695]), 0.0, (length, 0.0318), np.arange(0), top,
-                     neighbours=neighbours)
+    b = replace(_brick(xy, studs=studs or 2, top=top), neighbours=neighbours)
+    return replace(b, studs=0, size=(0.1, b.size[1])) if not studs else b
 
 
 def test_ours_picks_a_brick_the_fingers_have_room_for_before_a_higher_one():
@@ -129,6 +129,6 @@ def test_a_brick_lying_on_others_waits_for_the_tumbles():
     from lfd.eval.sort import _choose, _Memory
 
     below, on_top = _seen_brick((0.50, 0.0), neighbours=1), _seen_brick((0.51, 0.0), neighbours=1, top=0.043)
-    on_top.centre = np.array([0.51, 0.0, 0.7695 + 0.0192])
+    on_top.centre = np.array([0.51, 0.0, 0.75 + 0.0195 + 0.0192])
     seen = _seen([below, on_top], state="piled")
     assert _choose(seen, "ours", _Memory(), {0: None, 1: (0.0, 0.0)}) == ("tumble", seen.regions[0])

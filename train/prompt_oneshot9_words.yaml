@@ -18,10 +18,12 @@ seed: 0
 # last ones of each object on 2026-12-22 after the development files' errors had been read, before
 # oneshot9_descriptive_fresh.yaml was first evaluated.
 templates_per_description: 60
-# The first file is held out and used once, for the reported numbers (its header); the other two
-# are development sets whose errors were read while the words and outliers were written.
-commands: [eval/prompts/oneshot9_descriptive_fresh.yaml, eval/prompts/oneshot9_descriptive.yaml,
-           eval/prompts/oneshot9_descriptive_dev.yaml]
+# The first file is held out and used once, for the reported numbers (its header); the others are
+# development sets whose errors were read while the words and outliers were written
+# (oneshot9_descriptive_fresh.yaml was the held-out set until 2026-12-25: right 0.970, wrong 0.020,
+# unknown rejected 0.861 there, its one use; then its errors were read).
+commands: [eval/prompts/oneshot9_descriptive_fresh2.yaml, eval/prompts/oneshot9_descriptive_fresh.yaml,
+           eval/prompts/oneshot9_descriptive.yaml, eval/prompts/oneshot9_descriptive_dev.yaml]
 words:
   - name: nut
     aliases: [hex nut, hexagon nut, threaded nut, steel nut]

@@ -7,11 +7,12 @@ objects: [nut, pen, eraser, screw, screwdriver, spoon, glue_stick, usb_stick, li
 encoder: minilm
 hidden: 256
 epochs: 60
-threshold: 0.5               # top probability under it: rejected (no registered object named)
+threshold: 0.6               # top probability under it: rejected (no registered object named)
 templates_per_object: 400    # of the 3 608 templates: 3 600 object sentences
 templates_per_distractor: 30 # outlier exposure: ~3 900 sentences of 130 unregistered objects
 catalogue_per_name: 15       # and ~8 000 of ImageNet's and COCO's other object names
 mined_outliers: 300          # and the 300 vocabulary words nearest the names (hard outliers)
+compound_per_name: 6         # and ~7 000 of things named after a name's word: glue gun, pen holder (1 175)
 seed: 0
 # Other names and descriptions: the head trains on them as on the names.  Written from what each
 # object is, after eval/prompts/oneshot9_descriptive.yaml was committed, never copied from it; the
@@ -19,11 +20,15 @@ seed: 0
 # oneshot9_descriptive_fresh.yaml was first evaluated.
 templates_per_description: 60
 # The first file is held out and used once, for the reported numbers (its header); the others are
-# development sets whose errors were read while the words and outliers were written
-# (oneshot9_descriptive_fresh.yaml was the held-out set until 2026-12-25: right 0.970, wrong 0.020,
-# unknown rejected 0.861 there, its one use; then its errors were read).
-commands: [eval/prompts/oneshot9_descriptive_fresh2.yaml, eval/prompts/oneshot9_descriptive_fresh.yaml,
-           eval/prompts/oneshot9_descriptive.yaml, eval/prompts/oneshot9_descriptive_dev.yaml]
+# development sets whose errors were read while the words and outliers were written.  Earlier
+# held-out sets, each used once before it became a development set: oneshot9_descriptive_fresh.yaml
+# (2026-12-24: right 0.970, wrong 0.020, unknown rejected 0.861) and fresh2 (2026-12-25, before the
+# compounds and the 0.6 threshold: right 0.922, wrong 0.033, unknown rejected 0.775).  The compounds
+# and the threshold were chosen on the four development sets (333 commands, 118 unknown): right
+# 0.946 -> 0.919, wrong 0.018 -> 0.015, unknown rejected 0.864 -> 0.924.
+commands: [eval/prompts/oneshot9_descriptive_fresh3.yaml, eval/prompts/oneshot9_descriptive_fresh2.yaml,
+           eval/prompts/oneshot9_descriptive_fresh.yaml, eval/prompts/oneshot9_descriptive.yaml,
+           eval/prompts/oneshot9_descriptive_dev.yaml]
 words:
   - name: nut
     aliases: [hex nut, hexagon nut, threaded nut, steel nut]

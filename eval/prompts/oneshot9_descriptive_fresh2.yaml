@@ -1,12 +1,13 @@
 # A third held-out set of descriptive and alias commands for the one-shot objects (issue #23),
 # written on 2026-12-25 before that day's experiments with the prompt classifier (compound outliers
-# such as "glue gun", ensembles of heads, more mined words: none was adopted, none gained on the
-# development sets), and used once, for the reported numbers.  Its author knew of the compound idea,
-# so a few unknowns are such compounds ("pen holder", "usb cable").  By then
-# oneshot9_descriptive_fresh.yaml's errors had been read, so that file became a development set like
-# the other two.  Never trained on: `lfd train prompt` leaves any
-# training sentence equal to one of these out.  `unknown`: objects that are NOT registered, many of
-# them near misses of registered ones (they must be rejected).
+# such as "glue gun", ensembles of heads, more mined words: none gained on the development sets
+# then, none was adopted before its use), and used once, for the reported numbers; from then a
+# development set (the compounds were adopted afterwards, tuned on it and the other three).  Its
+# author knew of the compound idea, so a few unknowns are such compounds ("pen holder", "usb
+# cable").  By then oneshot9_descriptive_fresh.yaml's errors had been read, so that file became a
+# development set like the other two.  Never trained on: `lfd train prompt` leaves any training
+# sentence equal to one of these out.  `unknown`: objects that are NOT registered, many of them
+# near misses of registered ones (they must be rejected).
 known:
   nut:
     - pass me the hex nut off the bench

@@ -86,6 +86,7 @@ class PromptRecipe:
     outlier_weight: float | None = None
     catalogue_per_name: int | None = None
     mined_outliers: int | None = None
+    compound_per_name: int | None = None
     seed: int | None = None
 
 
@@ -176,6 +177,9 @@ At the model's threshold {cfg.threshold:g}: accuracy **{m['accuracy']:.4f}** (to
 def _outliers(cfg, t: dict) -> str:
     """Where the distractors came from, when more than the hand-written list."""
     parts = [f"{cfg.catalogue_per_name} sentences per ImageNet/COCO object name"] if cfg.catalogue_per_name else []
+    if cfg.compound_per_name:
+        parts.append(f"{cfg.compound_per_name} sentences per compound of a name's word and an accessory "
+                     f"({t.get('compounds', 0)}: glue gun, pen holder, ...)")
     mined = t.get("mined_outliers", [])
     if mined:
         parts.append(f"the {len(mined)} vocabulary words nearest the names ({', '.join(mined[:12])}, ...)")

@@ -28,7 +28,7 @@ import torch
 from torch import nn
 
 from lfd.errors import LfdUserError
-from lfd.models.prompt_outliers import DISTRACTOR_DESCRIPTIONS, catalogue_names, mine_outliers
+from lfd.models.prompt_outliers import DISTRACTOR_DESCRIPTIONS, catalogue_names, compound_names, mine_outliers
 
 PREFIXES = ("", "please ", "can you ", "could you please ", "robot, ", "hey robot, ", "now ", "i want you to ",
             "go and ", "would you ")
@@ -135,6 +135,7 @@ class PromptConfig:
     outlier_weight: float = 1.0
     catalogue_per_name: int = 0         # outlier sentences per ImageNet/COCO object name (0: none)
     mined_outliers: int = 0             # vocabulary words nearest the names, as more distractors (0: none)
+    compound_per_name: int = 0          # outlier sentences per compound of a name's word ("glue gun"; 0: none)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -273,6 +274,9 @@ def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset(),
         for noun in catalogue_names(sorted(registered), banned=EVAL_UNKNOWN):
             if noun not in DISTRACTORS:
                 add(noun, -1, cfg.catalogue_per_name)
+    if cfg.compound_per_name:              # things named after an object that are not it
+        for noun in compound_names(sorted(registered), banned=EVAL_UNKNOWN):
+            add(noun, -1, cfg.compound_per_name)
     if cfg.words:                          # descriptive commands: unregistered things described too
         for d in DISTRACTOR_DESCRIPTIONS:
             add(d, -1, cfg.templates_per_distractor, DESCRIBED)
@@ -322,7 +326,9 @@ def train_prompt_classifier(cfg: PromptConfig, progress: bool = True, encoder=No
     head, history = fit_head(x, torch.from_numpy(labels), cfg, progress)
     stats = {"sentences": len(texts), "known": int((labels >= 0).sum()), "distractor": int((labels < 0).sum()),
              "held_out_removed": len(training_sentences(cfg, mined=mined)[0]) - len(texts) if exclude else 0,
-             "templates": len(train_templates()), "final_loss": history[-1], "mined_outliers": list(mined)}
+             "templates": len(train_templates()), "final_loss": history[-1], "mined_outliers": list(mined),
+             "compounds": len(compound_names(sorted(n for names, _ in cfg.phrases() for n in names), EVAL_UNKNOWN))
+             if cfg.compound_per_name else 0}
     return PromptClassifier(enc, head, cfg), stats
 
 

@@ -7,6 +7,8 @@ registered name or with a one-word alias, or equal to an alias ("ballpoint", "wo
 "fountain pen" are not outliers of a model that knows the pen and the spoon); the prompt classifier
 passes its aliases as registered names, so no catalogue name shares a word with any of them.  Nothing of
 EVAL_UNKNOWN (the unknown objects the paraphrase evaluation tests rejection on) is ever an outlier.
+Compounds (`compound_names`) are the opposite case: things named after a registered object that are
+not it ("pen holder", "glue gun", "usb cable"), a name's word followed by an accessory.
 
     >>> from lfd.models.prompt_outliers import catalogue_names
     >>> names = catalogue_names(registered=["pen", "spoon"], banned=["banana"])
@@ -79,6 +81,14 @@ DISTRACTOR_DESCRIPTIONS = (
     "hot glue gun for crafts", "wrench for tightening bolts",
 )
 
+# Things that go with an object without being it: "pen holder", "glue gun", "usb cable", "spoon rest".
+# A name's word followed by one of these is a compound outlier (`compound_names`).
+ACCESSORIES = (
+    "holder", "case", "box", "tray", "rack", "stand", "cap", "lid", "bottle", "dispenser",
+    "gun", "cracker", "cutter", "sharpener", "pot", "jar", "bag", "pouch", "cable", "charger", "hub",
+    "card", "rest", "remover", "clip",
+)
+
 FIRST_OBJECT_CLASS = 398        # ImageNet's classes 0-397 are animals and plants; 398 ('abacus') on are things
 
 
@@ -99,6 +109,16 @@ def catalogue_names(registered: list[str], aliases: list[str] = (), banned: list
     names = {" ".join(n.lower().replace("-", " ").split()) for n in pool}
     return tuple(sorted(n for n in names if n and n not in ("n/a", "__background__", "person")
                         and n not in exact and not _words(n) & stop))
+
+
+def compound_names(names: list[str], banned: list[str] = ()) -> tuple[str, ...]:
+    """Each word (3+ letters, no hyphen) of the registered names and aliases followed by each of
+    ACCESSORIES, sorted: the things named after an object that are not it ("glue gun", "pen holder",
+    "tape dispenser").  Left out: a compound equal to a name or alias, and anything `banned`."""
+    known = {" ".join(n.lower().split()) for n in names}
+    stop = {" ".join(b.lower().split()) for b in banned}
+    words = sorted({w for n in names for w in n.lower().split() if w.isalpha() and len(w) >= 3})
+    return tuple(sorted(c for c in (f"{w} {a}" for w in words for a in ACCESSORIES) if c not in known | stop))
 
 
 def vocabulary() -> list[str]:

@@ -4,7 +4,7 @@ registered object or an evaluation unknown."""
 from __future__ import annotations
 
 from lfd.models import prompt as P
-from lfd.models.prompt_outliers import catalogue_names, mine_outliers, vocabulary
+from lfd.models.prompt_outliers import catalogue_names, compound_names, mine_outliers, vocabulary
 
 
 def test_catalogue_names_leave_out_registered_aliases_and_banned_objects():
@@ -30,3 +30,16 @@ def test_mined_words_are_trained_as_distractors():
     texts, labels = P.training_sentences(cfg, mined=("volcano",))
     assert sum("volcano" in t for t, y in zip(texts, labels) if y == -1) == 2
     assert not any("volcano" in t for t, y in zip(texts, labels) if y >= 0)
+
+
+def test_compounds_pair_each_name_word_with_an_accessory_but_never_a_name():
+    names = compound_names(["pen", "glue stick", "usb stick", "usb-c", "pen drive"], banned=["pen holder"])
+    assert {"pen cap", "glue gun", "stick bag", "usb cable", "drive case"} <= set(names)
+    assert "pen holder" not in names and "pen drive" not in names     # banned, a name
+    assert not any(n.startswith("usb-c") for n in names)               # only whole alphabetic words
+    assert names == tuple(sorted(names)) and len(names) == len(set(names))
+    cfg = P.PromptConfig(objects=("pen", "spoon"), templates_per_object=5, templates_per_distractor=2,
+                         compound_per_name=3)
+    texts, labels = P.training_sentences(cfg)
+    assert sum("spoon rest" in t for t, y in zip(texts, labels) if y == -1) == 3
+    assert not any("spoon rest" in t for t, y in zip(texts, labels) if y >= 0)

@@ -19,13 +19,16 @@ seed: 0
 # last ones of each object on 2026-12-22 after the development files' errors had been read, before
 # oneshot9_descriptive_fresh.yaml was first evaluated.
 templates_per_description: 60
-# The first file is held out and used once, for the reported numbers (its header); the others are
-# development sets whose errors were read while the words and outliers were written.  Earlier
-# held-out sets, each used once before it became a development set: oneshot9_descriptive_fresh.yaml
-# (2026-12-24: right 0.970, wrong 0.020, unknown rejected 0.861) and fresh2 (2026-12-25, before the
-# compounds and the 0.6 threshold: right 0.922, wrong 0.033, unknown rejected 0.775).  The compounds
-# and the threshold were chosen on the four development sets (333 commands, 118 unknown): right
-# 0.946 -> 0.919, wrong 0.018 -> 0.015, unknown rejected 0.864 -> 0.924.
+# Each held-out set is used once, for the reported numbers, and is a development set from then:
+# oneshot9_descriptive_fresh.yaml (2026-12-24: right 0.970, wrong 0.020, unknown rejected 0.861);
+# fresh2 (2026-12-25, before the compounds and the 0.6 threshold: right 0.922, wrong 0.033,
+# unknown rejected 0.775); fresh3 (2026-12-25, with them, before the classifier dropped clauses of
+# what is not wanted: right 0.889, wrong 0.022, unknown rejected 0.900, the reported numbers).  The
+# compounds and the threshold were chosen on the four sets before fresh3 (333 commands, 118
+# unknown): right 0.946 -> 0.919, wrong 0.018 -> 0.015, unknown rejected 0.864 -> 0.924; the
+# dropped negations ("the screw, not the screwdriver") after fresh3's errors were read (same sets:
+# right 0.925, wrong 0.012).  All five are development sets now: write the next held-out set
+# before the next change, and put it first.
 commands: [eval/prompts/oneshot9_descriptive_fresh3.yaml, eval/prompts/oneshot9_descriptive_fresh2.yaml,
            eval/prompts/oneshot9_descriptive_fresh.yaml, eval/prompts/oneshot9_descriptive.yaml,
            eval/prompts/oneshot9_descriptive_dev.yaml]

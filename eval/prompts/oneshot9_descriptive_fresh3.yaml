@@ -1,11 +1,13 @@
 # A fourth held-out set of descriptive and alias commands for the one-shot objects (issue #23),
 # written on 2026-12-25 after oneshot9_descriptive_fresh2.yaml's one use and before any change
-# tuned on that file's errors; used once, for the reported numbers.  From then the other four
-# files are development sets.  Its author had read fresh2's errors (compounds such as "pen holder",
-# things that go with an object such as "teapot"), so some unknowns are of those kinds; it was
-# written as a user would ask, not from the training words.  Never trained on: `lfd train prompt`
-# leaves any training sentence equal to one of these out.  `unknown`: objects that are NOT
-# registered, many of them near misses of registered ones (they must be rejected).
+# tuned on that file's errors; used once, for the reported numbers (right 0.889, wrong 0.022,
+# unknown rejected 0.900), and a development set from then, like the other four (the classifier
+# has dropped clauses of what is not wanted since, after its errors were read).  Its author had
+# read fresh2's errors (compounds such as "pen holder", things that go with an object such as
+# "teapot"), so some unknowns are of those kinds; it was written as a user would ask, not from the
+# training words.  Never trained on: `lfd train prompt` leaves any training sentence equal to one
+# of these out.  `unknown`: objects that are NOT registered, many of them near misses of
+# registered ones (they must be rejected).
 known:
   nut:
     - get me a nut for this bolt please

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -90,6 +91,20 @@ def check_prompt(text: str, where: str = "prompt") -> str:
     if not clean:
         raise LfdUserError(f"{where}: empty prompt; say which object to pick, e.g. \"take the pen\"")
     return clean
+
+
+# "the screw, not the screwdriver", "the pen but not the red one", "the pen instead of the pencil":
+# the clause that names what is NOT wanted, up to the next punctuation.
+_NOT_WANTED = re.compile(r"(?:\s*,\s*|\s+but\s+)not\s+(?:the|a|an|my|your|that|this|those|these|any)\b[^,.;!?]*"
+                         r"|\s+(?:instead of|rather than)\s+(?:the|a|an|my|your|that|this)\b[^,.;!?]*")
+
+
+def without_negations(prompt: str) -> str:
+    """The prompt less its clauses naming what is not wanted ("give me the screw, not the
+    screwdriver" -> "give me the screw"): the classifier reads what is asked for only.  A prompt
+    that would be left empty stays as it is."""
+    out = " ".join(_NOT_WANTED.sub("", prompt).split()).strip(" ,")
+    return out or prompt
 
 
 DESCRIBED = ("the {x}", "a {x}", "{x}", "i need the {x}", "something that is a {x}")
@@ -198,7 +213,7 @@ class PromptClassifier:
     @torch.no_grad()
     def probabilities(self, prompts: list[str]) -> torch.Tensor:
         """(N, n) softmax over the registered objects."""
-        clean = [check_prompt(p, f"prompt {i + 1}") for i, p in enumerate(prompts)]
+        clean = [without_negations(check_prompt(p, f"prompt {i + 1}")) for i, p in enumerate(prompts)]
         return torch.softmax(self.head(self.encoder.encode(clean)), -1)
 
     def classify(self, prompts: list[str], threshold: float | None = None) -> list[PromptResult]:

@@ -82,6 +82,23 @@ def test_held_out_paraphrases_and_unknown_objects(small_classifier, minilm, no_n
     assert no_network == []
 
 
+@pytest.mark.parametrize("said, read", [
+    ("give me the screw, not the screwdriver", "give me the screw"),
+    ("the pen but not the red one, please", "the pen, please"),
+    ("hand me the spoon instead of the fork", "hand me the spoon"),
+    ("pass me the pen rather than the marker.", "pass me the pen."),
+    ("i do not want the pen", "i do not want the pen"),          # no clause of what is not wanted
+    ("not the screwdriver", "not the screwdriver"),                # nothing would be left
+])
+def test_what_is_not_wanted_is_not_read(said, read):
+    assert P.without_negations(said) == read
+
+
+def test_the_classifier_reads_what_is_asked_for(small_classifier):
+    clf, _ = small_classifier
+    torch.testing.assert_close(clf.probabilities(["take the spoon, not the pen"]), clf.probabilities(["take the spoon"]))
+
+
 def test_model_folder_round_trip(small_classifier, tmp_path):
     clf, _ = small_classifier
     clf.save(tmp_path / "m", {"accuracy": 1.0})

@@ -263,6 +263,13 @@ def _sample(templates: list[str], k: int, rng: np.random.Generator) -> list[str]
     return [templates[i] for i in rng.choice(len(templates), k, replace=False)]
 
 
+def _compounds(cfg: PromptConfig) -> tuple[str, ...]:
+    """The compound outliers a config trains on (none when `compound_per_name` is 0)."""
+    if not cfg.compound_per_name:
+        return ()
+    return compound_names(sorted({n for names, _ in cfg.phrases() for n in names}), banned=EVAL_UNKNOWN)
+
+
 def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset(),
                        mined: tuple[str, ...] = ()) -> tuple[list[str], np.ndarray]:
     """Sentences and labels (object index, or -1 for a distractor); none of `exclude` (held-out commands).
@@ -289,9 +296,8 @@ def training_sentences(cfg: PromptConfig, exclude: frozenset[str] = frozenset(),
         for noun in catalogue_names(sorted(registered), banned=EVAL_UNKNOWN):
             if noun not in DISTRACTORS:
                 add(noun, -1, cfg.catalogue_per_name)
-    if cfg.compound_per_name:              # things named after an object that are not it
-        for noun in compound_names(sorted(registered), banned=EVAL_UNKNOWN):
-            add(noun, -1, cfg.compound_per_name)
+    for noun in _compounds(cfg):           # things named after an object that are not it
+        add(noun, -1, cfg.compound_per_name)
     if cfg.words:                          # descriptive commands: unregistered things described too
         for d in DISTRACTOR_DESCRIPTIONS:
             add(d, -1, cfg.templates_per_distractor, DESCRIBED)
@@ -342,8 +348,7 @@ def train_prompt_classifier(cfg: PromptConfig, progress: bool = True, encoder=No
     stats = {"sentences": len(texts), "known": int((labels >= 0).sum()), "distractor": int((labels < 0).sum()),
              "held_out_removed": len(training_sentences(cfg, mined=mined)[0]) - len(texts) if exclude else 0,
              "templates": len(train_templates()), "final_loss": history[-1], "mined_outliers": list(mined),
-             "compounds": len(compound_names(sorted(n for names, _ in cfg.phrases() for n in names), EVAL_UNKNOWN))
-             if cfg.compound_per_name else 0}
+             "compounds": len(_compounds(cfg))}
     return PromptClassifier(enc, head, cfg), stats
 
 

@@ -15,7 +15,7 @@ vectors on the left (`action` rotvec t: world-frame rotation from frame t to t +
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +45,7 @@ class Cyl:
     height: float
     top_radius: float = np.nan   # outer radius of the top (rim or neck), from the points
     contents: float = 0.0        # share of its silhouette in another colour: what it holds, seen
+    shoulder: float = np.nan     # axial span over which the body narrows to the top (a bottle's shoulder)
 
     @property
     def top(self) -> np.ndarray:
@@ -106,6 +107,36 @@ def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     return float(np.percentile(radial[near], 98))
 
 
+SHOULDER_TOL = 0.006    # a slice within this of the body's (or the top's) radius belongs to it
+SLICE = 0.005           # axial slices of the shoulder's profile
+
+
+def shoulder_height(points: np.ndarray, cyl: Cyl) -> float:
+    """A bottle's shoulder (m along the axis) from the points: the slope of the radius profile
+    between the highest slice near the body's radius and the lowest one above it near the top's
+    (`Cyl.top_radius`), over the whole drop between the two radii (NaN where the profile does not
+    show both)."""
+    rel = points - cyl.center
+    s = rel @ cyl.axis
+    radial = np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
+    keep = (radial < cyl.radius + 0.01) & (np.abs(s) < 0.5 * cyl.height + 0.005)
+    s, radial = s[keep], radial[keep]
+    edges = np.arange(-0.5 * cyl.height, 0.5 * cyl.height + SLICE, SLICE)
+    idx = np.digitize(s, edges)
+    prof = [(edges[i - 1] + 0.5 * SLICE, np.percentile(radial[idx == i], 98))
+            for i in range(1, len(edges)) if (idx == i).sum() >= 10]
+    body = [(z, r) for z, r in prof if r >= cyl.radius - SHOULDER_TOL]
+    if not body:
+        return np.nan
+    zb, rb = max(body)
+    neck = [(z, r) for z, r in prof if z > zb and r <= cyl.top_radius + SHOULDER_TOL]
+    if not neck or rb <= min(neck)[1]:
+        return np.nan
+    zn, rn = min(neck)
+    # the slope between the two slices, over the whole drop from the body's radius to the top's
+    return float((zn - zb) * (cyl.radius - cyl.top_radius) / (rb - rn))
+
+
 def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> list[Cyl]:
     """Container cylinders of one live RGB-D frame (perception's surface fit, world frame)."""
     from lfd.perception.pipeline import ContainerPerception
@@ -122,7 +153,8 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> lis
             continue
         s = tr.surface
         c = Cyl(s.center[0], s.axis[0] / np.linalg.norm(s.axis[0]), float(s.radius[0]), float(s.height[0]))
-        out.append(Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c), float(tr.foreign_share[0])))
+        top = Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c), float(tr.foreign_share[0]))
+        out.append(replace(top, shoulder=shoulder_height(pts, top)) if shape_kind(top) == "bottle" else top)
     return out
 
 
@@ -241,11 +273,21 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
                      sides: tuple[float, ...] = (-1.0, 1.0)) -> list[tuple[str, "object"]]:
     """TCP poses in the source's frame (origin at its cylinder centre, world-aligned axes), best first.
 
-    Top-down approach.  A top narrower than the open gripper (a bottle neck) is grasped whole; a
-    wider one is pinched at its rim (one finger inside, one outside) at either side of the pour
-    direction `towards` (`sides`: -1 for side-, +1 for side+), each with the hand yaws `yaws` (+1, -1:
-    half a wrist turn apart).  Which of them the Panda can carry through the whole tilt depends on
-    where the pour happens; the evaluation checks each by IK and takes the first reachable.
+    A wider top is pinched at its rim from above (one finger inside, one outside) at either side of
+    the pour direction `towards` (`sides`: -1 for side-, +1 for side+), each with the hand yaws
+    `yaws` (+1, -1: half a wrist turn apart).  A top narrower than the open gripper (a bottle neck)
+    is taken whole from the side: the hand level, coming in across the pour direction from either
+    side, the fingers closing along the pour direction, so the tilt is a roll about the hand's own
+    approach axis and the palm stays beside the neck's opening, not over it.  (The top-down whole
+    grasp before it dropped 34 of 40 full bottles in the tilt, seeds 7000-7009, and its palm lay
+    3 cm over the opening.)  Which candidate the Panda can carry through the whole tilt
+    depends on where the pour happens; the planner checks each by IK and takes the best tracked.
+
+    A rim pinch keeps the hand's +y axis pointing out of the container (`outward_pinch`): side- with
+    yaw -1, side+ with yaw +1.  The other two, a half wrist turn away, were the grasp of every
+    failed pour of the demo's own cell (spilled beads or pieces left in the source: 20 of 20 over
+    seeds 4000-4019, 7000-7009 and the development seeds 500-559; eval/pour_recipe.md).  Where
+    `yaws` and `sides` leave only the others, those are kept.
     """
     d = np.array([towards[0], towards[1], 0.0])
     d /= np.linalg.norm(d)
@@ -255,22 +297,55 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
     r_top = src.top_radius if np.isfinite(src.top_radius) else src.radius
     whole = r_top < WHOLE_TOP_MAX
     out = []
-    # (name, rim direction, finger axis): either side of the rim, fingers across the pour
-    # direction, so the tilt is a roll about the finger axis.  (The back of the rim, fingers along
-    # the pour, was tried: its tilted wrist lands beyond the Panda's reach in every seeded scene.)
-    places = [(label, s * a, a) for label, s in (("side-", -1.0), ("side+", 1.0)) if whole or s in sides]
-    for label, rim, fingers in places:
-        for yaw in yaws:
-            y = yaw * fingers
-            R = np.stack([np.cross(y, z), y, z], axis=1)
-            p = np.array([0.0, 0.0, top_z]) + (0.0 if whole else (r_top - FINGER_INSET)) * rim
-            out.append((f"{'whole' if whole else 'rim ' + label} yaw{yaw:+.0f}", Pose(p, R)))
-        if whole:
+    # Rim pinches: either side of the rim, fingers across the pour direction, so the tilt is a roll
+    # about the finger axis.  (The back of the rim, fingers along the pour, was tried: its tilted
+    # wrist lands beyond the Panda's reach in every seeded scene.)
+    if whole:
+        for label, s in (("side-", -1.0), ("side+", 1.0)):
             for yaw in yaws:
-                out.append((f"whole across yaw{yaw:+.0f}",
-                            Pose(np.array([0.0, 0.0, top_z]), np.stack([np.cross(yaw * a, z), yaw * a, z], axis=1))))
-            break
+                zh, yh = -s * a, yaw * d      # approach towards the axis; fingers along the pour
+                out.append((f"neck {label} yaw{yaw:+.0f}", Pose(np.array([0.0, 0.0, top_z]),
+                                                                 np.stack([np.cross(yh, zh), yh, zh], axis=1))))
+        return out
+    places = [(label, s * a) for label, s in (("side-", -1.0), ("side+", 1.0)) if s in sides]
+    kept = [(label, rim, yaw) for label, rim in places for yaw in yaws if outward_pinch(rim, yaw * a)]
+    for label, rim, yaw in kept or [(label, rim, yaw) for label, rim in places for yaw in yaws]:
+        y = yaw * a
+        R = np.stack([np.cross(y, z), y, z], axis=1)
+        p = np.array([0.0, 0.0, top_z]) + (r_top - FINGER_INSET) * rim
+        out.append((f"rim {label} yaw{yaw:+.0f}", Pose(p, R)))
     return out
+
+
+def outward_pinch(rim: np.ndarray, finger_y: np.ndarray) -> bool:
+    """A rim pinch at `rim` (the horizontal direction from the container's axis to the grasp) whose
+    hand +y axis `finger_y` points out of the container (`grasp_candidates`)."""
+    return float(rim @ finger_y) > 0.0
+
+
+FLOW_SLOPE = np.radians(45.0)   # the material pours over a slope this steep: at 30 deg it dribbles out (dev seeds 600-609)
+MAX_TILT = np.radians(165.0)    # no more than this: the Panda's wrist, and the pour stays a pour
+
+
+def needed_tilt(c: Cyl) -> float:
+    """The tilt (rad from upright) at which material inside `c` runs out over its top: a cup or a
+    bowl empties over its rim past 90 deg; behind a bottle's shoulder (body radius R down to the
+    neck's r over the shoulder's height h) it must also roll down the shoulder, 90 deg + atan((R -
+    r) / h) + FLOW_SLOPE (a shoulder not seen is taken as 45 deg), at most MAX_TILT."""
+    if shape_kind(c) != "bottle" or not np.isfinite(c.top_radius):
+        return 0.0
+    drop = max(c.radius - c.top_radius, 0.0)
+    h = c.shoulder if np.isfinite(c.shoulder) and c.shoulder > 0 else drop
+    return float(min(np.pi / 2 + np.arctan2(drop, h) + FLOW_SLOPE, MAX_TILT))
+
+
+def tilt_gain(src: Cyl, demo: DemoRef) -> float:
+    """Factor on the demo's rotational changes (§6.3) so that its largest tilt reaches the live
+    source's `needed_tilt`; 1 where the demo's own tilt already does."""
+    _, rots = reference_path(np.zeros(3), demo.displacement, demo.rotvec)
+    demo_tilt = float(np.arccos(np.clip(rots[:, 2, 2], -1.0, 1.0)).max())
+    need = needed_tilt(src)
+    return need / demo_tilt if demo_tilt > 0 and need > demo_tilt else 1.0
 
 
 class PourPolicy:
@@ -287,7 +362,8 @@ class PourPolicy:
         roles (`match_roles`)."""
         src, tgt = match_roles(live, self.demo, task)
         start = aligned_start(src, tgt, self.demo) if self.align else src.center.copy()
-        centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec)
+        k = tilt_gain(src, self.demo)
+        centres, rots = reference_path(start, self.demo.displacement, self.demo.rotvec * k)
         towards = tgt.center - start if self.align else self.demo.target.center - self.demo.source.center
         plans = []
         for name, grasp in grasp_candidates(src, towards, self.yaws, self.sides):

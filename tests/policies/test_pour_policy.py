@@ -84,13 +84,43 @@ def test_grasps_pinch_the_rim_or_take_a_narrow_top_whole():
         assert abs(g.rot[:, 1] @ g.pos / 0.046) == pytest.approx(1)   # fingers close across the wall
         np.testing.assert_allclose(g.rot.T @ g.rot, np.eye(3), atol=1e-12)
     names = lambda **kw: [n for n, _ in grasp_candidates(cup, np.array([1.0, 0, 0]), **kw)]  # noqa: E731
-    assert names() == ["rim side- yaw+1", "rim side- yaw-1", "rim side+ yaw+1", "rim side+ yaw-1"]
+    # the hand's +y axis out of the cup: side- with yaw -1, side+ with yaw +1
+    assert names() == ["rim side- yaw-1", "rim side+ yaw+1"]
+    for name, g in grasp_candidates(cup, np.array([1.0, 0, 0])):
+        assert g.rot[:, 1] @ g.pos > 0
+    assert names(yaws=(1.0,)) == ["rim side+ yaw+1"]
     assert names(yaws=(1.0,), sides=(1.0,)) == ["rim side+ yaw+1"]
+    assert names(yaws=(1.0,), sides=(-1.0,)) == ["rim side- yaw+1"]   # what the caller asked for, if only that
     neck = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.042, 0.17, top_radius=0.026)
-    assert len(grasp_candidates(neck, np.array([0, 1.0, 0]), sides=(1.0,))) == 4   # a whole top has no side
+    assert len(grasp_candidates(neck, np.array([0, 1.0, 0]), sides=(1.0,))) == 4   # a neck is taken whole
     for name, g in grasp_candidates(neck, np.array([0, 1.0, 0])):
-        assert name.startswith("whole") and np.hypot(*g.pos[:2]) == 0.0
+        assert name.startswith("neck") and np.hypot(*g.pos[:2]) == 0.0
         assert 2 * neck.top_radius < MAX_OPENING
+        assert abs(g.rot[:, 2] @ [1.0, 0, 0]) == pytest.approx(1.0)   # level, coming in across the pour (+y)
+        assert abs(g.rot[:, 1] @ [0, 1.0, 0]) == pytest.approx(1.0)   # the fingers close along the pour
+
+
+def test_a_bottle_is_tilted_until_its_shoulder_lets_the_material_out():
+    from lfd.policies.pour import FLOW_SLOPE, needed_tilt
+
+    cup = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.048, 0.1, top_radius=0.048)
+    assert needed_tilt(cup) == 0.0                       # a cup empties over its rim: the demo's tilt
+    bottle = Cyl(np.zeros(3), np.array([0, 0, 1.0]), 0.042, 0.17, top_radius=0.026, shoulder=0.03)
+    assert needed_tilt(bottle) == pytest.approx(np.pi / 2 + np.arctan2(0.016, 0.03) + FLOW_SLOPE)
+    steep = replace(bottle, shoulder=0.06)
+    assert needed_tilt(steep) < needed_tilt(bottle)      # a longer shoulder is less of a step
+
+
+def test_shoulder_height_from_a_bottle_profile():
+    from lfd.policies.pour import shoulder_height
+
+    rng = np.random.default_rng(0)
+    z = rng.uniform(0, 0.17, 6000)                # base at 0; body to 0.095, shoulder to 0.125, neck
+    phi = rng.uniform(0, np.pi, 6000)
+    r = np.interp(z, [0, 0.095, 0.125, 0.17], [0.042, 0.042, 0.026, 0.026])
+    pts = np.c_[r * np.cos(phi), r * np.sin(phi), z]
+    bottle = Cyl(np.array([0, 0, 0.085]), np.array([0, 0, 1.0]), 0.042, 0.17, top_radius=0.026)
+    assert shoulder_height(pts, bottle) == pytest.approx(0.03, abs=0.011)
 
 
 def test_top_radius_sees_a_bottle_neck():

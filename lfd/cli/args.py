@@ -94,7 +94,8 @@ def repo_id(text: str) -> str:
 
 HAND_YAW_HELP = ("pour planners: keep one hand yaw (+1 or -1) in every scene; default 0, whichever the IK "
                  "tracks best per scene.  The yaws differ by half a turn of the wrist: a rollout "
-                 "demonstrator with one yaw gives a learned policy one mode to learn")
+                 "demonstrator with one yaw gives a learned policy one mode to learn.  A rim pinch keeps "
+                 "the hand's +y out of the cup, so one yaw also fixes the side of the rim (+1: side+)")
 
 
 RIM_SIDE_HELP = ("pour planners: keep one side of the rim (+1 or -1) in every scene; default 0, whichever the "

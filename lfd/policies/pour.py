@@ -297,9 +297,6 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
     r_top = src.top_radius if np.isfinite(src.top_radius) else src.radius
     whole = r_top < WHOLE_TOP_MAX
     out = []
-    # Rim pinches: either side of the rim, fingers across the pour direction, so the tilt is a roll
-    # about the finger axis.  (The back of the rim, fingers along the pour, was tried: its tilted
-    # wrist lands beyond the Panda's reach in every seeded scene.)
     if whole:
         for label, s in (("side-", -1.0), ("side+", 1.0)):
             for yaw in yaws:
@@ -307,6 +304,9 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
                 out.append((f"neck {label} yaw{yaw:+.0f}", Pose(np.array([0.0, 0.0, top_z]),
                                                                  np.stack([np.cross(yh, zh), yh, zh], axis=1))))
         return out
+    # Rim pinches: either side of the rim, fingers across the pour direction, so the tilt is a roll
+    # about the finger axis.  (The back of the rim, fingers along the pour, was tried: its tilted
+    # wrist lands beyond the Panda's reach in every seeded scene.)
     places = [(label, s * a) for label, s in (("side-", -1.0), ("side+", 1.0)) if s in sides]
     kept = [(label, rim, yaw) for label, rim in places for yaw in yaws if outward_pinch(rim, yaw * a)]
     for label, rim, yaw in kept or [(label, rim, yaw) for label, rim in places for yaw in yaws]:
@@ -323,7 +323,7 @@ def outward_pinch(rim: np.ndarray, finger_y: np.ndarray) -> bool:
     return float(rim @ finger_y) > 0.0
 
 
-FLOW_SLOPE = np.radians(45.0)   # the material pours over a slope this steep: at 30 deg it dribbles out (dev seeds 600-609)
+FLOW_SLOPE = np.radians(45.0)   # the material pours over a slope this steep (at 30 deg it dribbled: dev seeds 600-609)
 MAX_TILT = np.radians(165.0)    # no more than this: the Panda's wrist, and the pour stays a pour
 
 

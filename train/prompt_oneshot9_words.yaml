@@ -27,8 +27,10 @@ templates_per_description: 60
 # compounds and the threshold were chosen on the four sets before fresh3 (333 commands, 118
 # unknown): right 0.946 -> 0.919, wrong 0.018 -> 0.015, unknown rejected 0.864 -> 0.924; the
 # dropped negations ("the screw, not the screwdriver") after fresh3's errors were read (same sets:
-# right 0.925, wrong 0.012).  All five are development sets now: write the next held-out set
-# before the next change, and put it first.
+# right 0.925, wrong 0.012).  All five are development sets now.  The next held-out set,
+# oneshot9_descriptive_fresh4.yaml (90 known, 40 unknown, no command shared with the other five),
+# was written on 2026-12-25 before any further change and has not been scored: put it first in
+# `commands:` for its one use, after the next change.
 commands: [eval/prompts/oneshot9_descriptive_fresh3.yaml, eval/prompts/oneshot9_descriptive_fresh2.yaml,
            eval/prompts/oneshot9_descriptive_fresh.yaml, eval/prompts/oneshot9_descriptive.yaml,
            eval/prompts/oneshot9_descriptive_dev.yaml]

@@ -11,7 +11,7 @@ from lfd.models import prompt as P
 from lfd.models.prompt_commands import evaluate_commands, load_commands, training_overlap
 
 REPO = Path(__file__).resolve().parents[2]
-HELD_OUT = [REPO / "eval" / "prompts" / f"oneshot9_descriptive{s}.yaml" for s in ("", "_fresh")]
+HELD_OUT = [REPO / "eval" / "prompts" / f"oneshot9_descriptive{s}.yaml" for s in ("", "_fresh", "_fresh2", "_fresh3", "_fresh4")]
 WORDS = (P.ObjectWords("screwdriver", ("driver",), ("hand tool for driving screws",)),
          P.ObjectWords("pen", ("biro",)))
 

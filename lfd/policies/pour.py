@@ -95,12 +95,17 @@ def load_demo(root: str | Path, episode: int = 0, repo_id: str | None = None) ->
                    action[:, 3:].astype(float), float(ds.fps), camera, rgb, f"{root.name}#{episode}", path)
 
 
+def _axial_radial(points: np.ndarray, cyl: Cyl) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's coordinate along the cylinder's axis (from its centre) and distance from it."""
+    rel = points - cyl.center
+    s = rel @ cyl.axis
+    return s, np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
+
+
 def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     """Largest radial distance of the points within the top TOP_SLAB of a cylinder (m): the rim's
     (or a bottle neck's) outer radius, which the body's cylinder fit does not tell."""
-    rel = points - cyl.center
-    s = rel @ cyl.axis
-    radial = np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
+    s, radial = _axial_radial(points, cyl)
     near = (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01)
     if near.sum() < 10:
         return cyl.radius
@@ -116,9 +121,7 @@ def shoulder_height(points: np.ndarray, cyl: Cyl) -> float:
     between the highest slice near the body's radius and the lowest one above it near the top's
     (`Cyl.top_radius`), over the whole drop between the two radii (NaN where the profile does not
     show both)."""
-    rel = points - cyl.center
-    s = rel @ cyl.axis
-    radial = np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
+    s, radial = _axial_radial(points, cyl)
     keep = (radial < cyl.radius + 0.01) & (np.abs(s) < 0.5 * cyl.height + 0.005)
     s, radial = s[keep], radial[keep]
     edges = np.arange(-0.5 * cyl.height, 0.5 * cyl.height + SLICE, SLICE)
@@ -307,9 +310,8 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
     # Rim pinches: either side of the rim, fingers across the pour direction, so the tilt is a roll
     # about the finger axis.  (The back of the rim, fingers along the pour, was tried: its tilted
     # wrist lands beyond the Panda's reach in every seeded scene.)
-    places = [(label, s * a) for label, s in (("side-", -1.0), ("side+", 1.0)) if s in sides]
-    kept = [(label, rim, yaw) for label, rim in places for yaw in yaws if outward_pinch(rim, yaw * a)]
-    for label, rim, yaw in kept or [(label, rim, yaw) for label, rim in places for yaw in yaws]:
+    asked = [(label, s * a, yaw) for label, s in (("side-", -1.0), ("side+", 1.0)) if s in sides for yaw in yaws]
+    for label, rim, yaw in [c for c in asked if outward_pinch(c[1], c[2] * a)] or asked:
         y = yaw * a
         R = np.stack([np.cross(y, z), y, z], axis=1)
         p = np.array([0.0, 0.0, top_z]) + (r_top - FINGER_INSET) * rim

@@ -81,7 +81,7 @@ def markdown(m: dict, objects: list[str]) -> str:
     lines = "\n".join(f"| {r['text']} | {r['voice']} {r['speed']} wpm p{r['pitch']} | {r['snr_db']} | "
                       f"{r['transcript'] or '(' + r['heard'] + ')'} | {r['object'] or 'rejected'} |" for r in m["rows"])
     return f"""Commands synthesized by espeak-ng (8 voices, 130-180 words a minute, pitch 35-65) with white noise
-at 10-20 dB SNR, seed {m['seed']} (development used seeds 1-3 and 1000); spectral subtraction, then
+at 10-20 dB SNR, seed {m["seed"]} (seeds 1-3, 1000 and 2000 were used before: development and the last report); spectral subtraction, then
 PocketSphinx 5.1.1 en-us with lfd's command grammar; the prompt classifier's threshold applies to the
 transcripts.
 

@@ -1,6 +1,14 @@
 """The JSGF grammar of spoken commands: the prompt classifier's templates around an object phrase.
 
-    [prefix] [verb] [determiner] OBJECT [suffix]        e.g. "could you please hand me the glue stick"
+    [prefix] verb [determiner] OBJECT [suffix]          e.g. "could you please hand me the glue stick"
+    [determiner] OBJECT [suffix]                        e.g. "the glue stick please"
+
+A prefix is always followed by a verb: "could you please the glue stick" is not English, and the
+optional verb let the decoder swallow a spoken verb into the object ("can you pick this pen" heard
+as "can you the teaspoon"). On the development commands (seeds 1-3, 1000: 180 registered, 40
+unregistered) the verb rule took the right object from 0.672 to 0.700 and a wrong object from 0.039
+to 0.022, unregistered objects rejected 0.850 either way; on fresh seed 3000 (90 + 20 commands,
+scored once each way) 0.589 -> 0.622 right, 0.056 wrong both, 0.800 -> 0.850 rejected.
 
 OBJECT is a registered object's name or alias, or one of the classifier's distractor objects: a
 command that names an unregistered object is heard as that object and then rejected by the
@@ -30,6 +38,6 @@ def command_grammar(objects: list[str], others: list[str] = ()) -> tuple[str, se
              "object": [*objects, *[o for o in others if o not in objects]]}
     rules = {k: [" ".join(tokens(p)) for p in v] for k, v in parts.items()}
     text = ("#JSGF V1.0;\ngrammar lfd;\n"
-            "public <command> = [<prefix>] [<verb>] [<det>] <object> [<suffix>];\n"
+            "public <command> = [<prefix>] <verb> [<det>] <object> [<suffix>] | [<det>] <object> [<suffix>];\n"
             + "".join(f"<{k}> = {_alt(v)};\n" for k, v in rules.items()))
     return text, {w for v in rules.values() for p in v for w in p.split()}

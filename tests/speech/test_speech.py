@@ -43,7 +43,7 @@ def test_spectral_subtraction_takes_off_stationary_noise_and_keeps_the_tone():
 
 def test_the_grammar_has_the_templates_and_every_name():
     text, words = command_grammar(["glue stick", "usb stick"], ["hammer"])
-    assert "public <command> = [<prefix>] [<verb>] [<det>] <object> [<suffix>];" in text
+    assert "public <command> = [<prefix>] <verb> [<det>] <object> [<suffix>] | [<det>] <object> [<suffix>];" in text
     assert "glue stick | hammer | usb stick" in text and {"pick", "up", "usb", "please"} <= words
 
 

@@ -8,8 +8,9 @@ moved to the world frame.  Problems give `valid=False` and a `reason`, never an 
 
 The surface fit (wall inliers, from `fit.max_points` points) gives the axis and radius; the dense
 extent of all the container's points along that axis gives centre and height (a bottle's wall
-is its body, its height includes the neck); a standing container's base cut off by the
-segmenter's height threshold is extended down to the table.  The enclosing cylinder holds all
+is its body, its height includes the neck); a container whose points reach the table and whose
+fitted axis leans less than 25 deg stands on it: its axis is the table's normal (`stand_upright`);
+a standing container's base cut off by the segmenter's height threshold is extended down to the table.  The enclosing cylinder holds all
 `fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
 the surface fit, since from one side a free enclosing axis leans towards the camera.
 
@@ -104,6 +105,23 @@ def snap_base_to_table(cyl: Cylinder, table: Plane, snap: float, max_tilt_deg: f
     return replace(cyl, center=center, height=new_h, radius=float(radius))
 
 
+def stand_upright(cyl: Cylinder, points: np.ndarray, table: Plane, snap: float, max_tilt_deg: float = 25.0,
+                  extent_bin: float = 0.005) -> Cylinder:
+    """A container standing on the table has the table's normal as its axis: when `points` reach
+    down to the table (the lowest within `snap` metres of it: the segmenter cuts the bottom off)
+    and the fitted axis leans less than `max_tilt_deg` from the normal, the axis becomes the
+    normal through the fitted centre, the extent is taken along it again (`with_extent_of`).
+    (A container does not rest on a flat table leaning by 20 deg; a flared bowl's wall under the
+    sensor's depth noise is fitted leaning that much, 19-21 deg on seeds 630-635, and the extent
+    along the leaning axis then spans the rim's diameter: 97-103 mm for the 65 mm bowl.)  One
+    held in the air, or lying on its side, is left as fitted."""
+    up = table.normal
+    cos_t = float(cyl.axis @ up)
+    if abs(cos_t) < np.cos(np.radians(max_tilt_deg)) or float(table.distance(points).min()) > snap:
+        return cyl
+    return with_extent_of(replace(cyl, axis=up if cos_t > 0 else -up), points, extent_bin)
+
+
 def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg,
           enclosing: bool = True) -> tuple[Cylinder, Cylinder | None]:
     """Both cylinders (the enclosing one None unless `enclosing`); the surface fit uses
@@ -157,7 +175,9 @@ def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: Percep
         obs.reason = f"no cylinder: {exc}"
         return obs
     if table is not None:
-        surface = snap_base_to_table(surface, table, cfg.segmenter.depth.min_height + f.snap_margin)
+        snap = cfg.segmenter.depth.min_height + f.snap_margin
+        upright = stand_upright(surface, pts[_subsample(len(pts), f.max_points_enclosing)], table, snap)
+        surface = snap_base_to_table(upright, table, snap)
     if T is not None:
         surface, enc = surface.transformed(T), enc and enc.transformed(T)
     obs.surface, obs.enclosing, obs.valid, obs.reason = surface, enc, True, "ok"

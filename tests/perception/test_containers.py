@@ -102,3 +102,31 @@ def test_planar_objects_give_a_reason(camera):
     box = Scene([Cyl((0.5, 0.0, TABLE_Z), radius=0.2, height=0.02)])   # a flat disc, top seen
     obs = _observe(camera, render(box, camera))
     assert obs and not obs[0].valid and obs[0].reason.startswith("no cylinder")
+
+
+def _leaning(tilt_deg: float, centre) -> "object":
+    from lfd.geometry.cylinder import Cylinder
+
+    t = np.radians(tilt_deg)
+    return Cylinder(np.array([np.sin(t), 0.0, np.cos(t)]), np.asarray(centre, float), 0.08, 0.10, 0.0, "surface", 500)
+
+
+def _bowl_points(z0: float) -> np.ndarray:
+    """The wall of a 65 mm tall, 80 mm radius container whose points start at height z0."""
+    th, z = np.meshgrid(np.linspace(0, 2 * np.pi, 90, endpoint=False), np.linspace(z0, 0.065, 30))
+    return np.stack([0.08 * np.cos(th).ravel(), 0.08 * np.sin(th).ravel(), z.ravel()], axis=1)
+
+
+def test_a_container_on_the_table_stands_on_its_normal_one_in_the_air_is_left_as_fitted():
+    from lfd.geometry.plane import Plane
+    from lfd.perception.containers import stand_upright
+
+    table = Plane(np.array([0.0, 0.0, 1.0]), 0.0)
+    on_table = _bowl_points(0.008)                       # the segmenter cut the bottom 8 mm off
+    up = stand_upright(_leaning(20.0, [0, 0, 0.037]), on_table, table, snap=0.011)
+    assert np.allclose(up.axis, [0, 0, 1]) and up.height == pytest.approx(0.057, abs=0.006)
+    assert up.center[2] == pytest.approx(0.0365, abs=0.004)
+    held = _bowl_points(0.008) + [0, 0, 0.05]            # lifted 5 cm: not standing
+    assert np.allclose(stand_upright(_leaning(20.0, [0, 0, 0.087]), held, table, 0.011).axis, _leaning(20.0, [0, 0, 0]).axis)
+    lying = stand_upright(_leaning(80.0, [0, 0, 0.037]), on_table, table, 0.011)   # on its side: as fitted
+    assert np.degrees(np.arccos(lying.axis[2])) == pytest.approx(80.0)

@@ -14,6 +14,8 @@ want_test=0
 # Offscreen rendering for MuJoCo: EGL (Mesa) and OSMesa as a fallback; espeak-ng (GPL-3.0, run as a
 # separate program, never linked) speaks the test commands of `lfd eval speech` and the speech tests.
 apt_pkgs=(libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6 libgl1 espeak-ng)
+# with --test: real recordings of spoken commands (PocketSphinx's test data, BSD-2-Clause) for tests/speech
+if ((want_test)); then apt_pkgs+=(pocketsphinx-testdata); fi
 missing=()
 for p in "${apt_pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if ((${#missing[@]})); then

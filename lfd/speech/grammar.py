@@ -41,3 +41,10 @@ def command_grammar(objects: list[str], others: list[str] = ()) -> tuple[str, se
             "public <command> = [<prefix>] <verb> [<det>] <object> [<suffix>] | [<det>] <object> [<suffix>];\n"
             + "".join(f"<{k}> = {_alt(v)};\n" for k, v in rules.items()))
     return text, {w for v in rules.values() for p in v for w in p.split()}
+
+
+def jsgf_words(text: str) -> set[str]:
+    """The spoken words of a JSGF grammar's rules (names in <>, comments, operators and weights out)."""
+    body = re.sub(r"/\*.*?\*/|//[^\n]*|#JSGF[^;]*;|grammar [^;]*;|<[^>]*>|/[^/]*/|public", " ", text, flags=re.S)
+    return set(tokens(body.replace("=", " ")))
+

@@ -37,15 +37,18 @@ class Transcript:
 
 
 class Listener:
-    """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected); `clean`:
-    spectral subtraction of stationary noise first (audio.denoise)."""
+    """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected), or a JSGF
+    grammar of one's own (`jsgf`, its text); `clean`: spectral subtraction of stationary noise
+    first (audio.denoise)."""
 
-    def __init__(self, objects: list[str], others: list[str] = (), clean: bool = True) -> None:
+    def __init__(self, objects: list[str] = (), others: list[str] = (), clean: bool = True,
+                 jsgf: str | None = None) -> None:
         from pocketsphinx import Decoder
 
+        from lfd.speech.grammar import jsgf_words
         from lfd.speech.lexicon import lexicon
 
-        self.grammar, words = command_grammar(list(objects), list(others))
+        self.grammar, words = (jsgf, jsgf_words(jsgf)) if jsgf else command_grammar(list(objects), list(others))
         self.derived = lexicon(words)
         self.clean = clean
         self._dec = Decoder(logfn=os.devnull)

@@ -9,7 +9,9 @@ moved to the world frame.  Problems give `valid=False` and a `reason`, never an 
 The surface fit (wall inliers, from `fit.max_points` points) gives the axis and radius; the dense
 extent of all the container's points along that axis gives centre and height (a bottle's wall
 is its body, its height includes the neck); a container whose points reach the table and whose
-fitted axis leans less than 25 deg stands on it: its axis is the table's normal (`stand_upright`);
+fitted axis leans less than 25 deg stands on it: its axis is the table's normal (`stand_upright`),
+and where the normals-gated surface fit finds no wall, the wall is fitted again from the normal
+without the gate (kept when it stands within 25 deg and shows at least 3 cm of wall);
 a standing container's base cut off by the segmenter's height threshold is extended down to the table.  The enclosing cylinder holds all
 `fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
 the surface fit, since from one side a free enclosing axis leans towards the camera.
@@ -105,7 +107,11 @@ def snap_base_to_table(cyl: Cylinder, table: Plane, snap: float, max_tilt_deg: f
     return replace(cyl, center=center, height=new_h, radius=float(radius))
 
 
-def stand_upright(cyl: Cylinder, points: np.ndarray, table: Plane, snap: float, max_tilt_deg: float = 25.0,
+STANDING_MAX_TILT_DEG = 25.0  # a container on the table whose fitted axis leans less than this stands upright
+STANDING_MIN_WALL = 0.03      # metres of wall the refit of a standing container must see (not a flat top)
+
+
+def stand_upright(cyl: Cylinder, points: np.ndarray, table: Plane, snap: float, max_tilt_deg: float = STANDING_MAX_TILT_DEG,
                   extent_bin: float = 0.005) -> Cylinder:
     """A container standing on the table has the table's normal as its axis: when `points` reach
     down to the table (the lowest within `snap` metres of it: the segmenter cuts the bottom off)
@@ -123,11 +129,11 @@ def stand_upright(cyl: Cylinder, points: np.ndarray, table: Plane, snap: float, 
 
 
 def _fits(points: np.ndarray, sub: np.ndarray, normals: np.ndarray, cfg,
-          enclosing: bool = True) -> tuple[Cylinder, Cylinder | None]:
+          enclosing: bool = True, axis_hint: np.ndarray | None = None) -> tuple[Cylinder, Cylinder | None]:
     """Both cylinders (the enclosing one None unless `enclosing`); the surface fit uses
-    points[sub] with their `normals`."""
+    points[sub] with their `normals`, its axis search starting from `axis_hint` when given."""
     f = cfg.fit
-    surface = fit_surface_cylinder(points[sub], normals, min_scale=f.min_scale,
+    surface = fit_surface_cylinder(points[sub], normals, axis_hint=axis_hint, min_scale=f.min_scale,
                                    max_normal_angle_deg=f.max_normal_angle_deg, taper=f.taper)
     many = points[_subsample(len(points), f.max_points_enclosing)]
     surface = with_extent_of(surface, many)
@@ -169,13 +175,24 @@ def observe_component(frame: Frame, comp: Component, camera: Camera, cfg: Percep
         return obs
     sub = _subsample(len(pts), f.max_points)
     normals = depth_normals(depth, camera.K, f.normal_step, c.depth_edge, offset=(y0, x0), at=(v[sub] - y0, u[sub] - x0))
+    snap = cfg.segmenter.depth.min_height + f.snap_margin
     try:
-        surface, enc = _fits(pts, sub, normals, cfg, enclosing)
+        try:
+            surface, enc = _fits(pts, sub, normals, cfg, enclosing)
+        except DegeneratePointsError:
+            # A container standing on the table: fit its wall again from the table's normal,
+            # without the normals' gate (under the depth noise a flared bowl's normals are too
+            # rough: on dev seeds 640-651 the gated fit kept under 10 points in 8 of 12 frames)
+            if table is None or float(table.distance(pts).min()) > snap:
+                raise
+            surface, enc = _fits(pts, sub, None, cfg, enclosing, axis_hint=table.normal)
+            if abs(float(surface.axis @ table.normal)) < np.cos(np.radians(STANDING_MAX_TILT_DEG)) \
+                    or surface.height < STANDING_MIN_WALL:
+                raise DegeneratePointsError("too few points agree on one cylinder surface standing on the table") from None
     except DegeneratePointsError as exc:
         obs.reason = f"no cylinder: {exc}"
         return obs
     if table is not None:
-        snap = cfg.segmenter.depth.min_height + f.snap_margin
         upright = stand_upright(surface, pts[_subsample(len(pts), f.max_points_enclosing)], table, snap)
         surface = snap_base_to_table(upright, table, snap)
     if T is not None:

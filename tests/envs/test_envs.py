@@ -140,3 +140,18 @@ def test_the_pour_envs_depth_has_the_sensors_noise():
     assert 0 < np.median(np.abs(d - d0)[both]) < 0.01 and (d == 0).sum() > (d0 == 0).sum()
     assert np.array_equal(d, noisy.reset(seed=2)[0][S.DEPTH]["front"])
     noisy.close(), clean.close()
+
+
+@pytest.mark.parametrize("seed", [644, 646])
+def test_a_bowl_under_the_depth_noise_is_found_standing_at_its_height(seed):
+    """The flared bowl's wall under the sensor's noise (dev seeds where the normals-gated surface
+    fit kept under 10 points, and the fit that did converge leaned ~20 deg): found, upright, its
+    height within 1 cm of its 65 mm (lfd.perception.containers.stand_upright and the refit)."""
+    from lfd.policies.pour import observe
+
+    env = E.make("pour", source="bowl", target="cup_large", depth_noise="default", width=320, height=240)
+    obs, _ = env.reset(seed=seed)
+    live = observe(obs[S.PIXELS]["front"], obs[S.DEPTH]["front"], S.camera_from_obs(obs, "front"))
+    env.close()
+    bowl = min(live, key=lambda c: c.height)
+    assert len(live) == 2 and abs(bowl.height - 0.065) < 0.01 and bowl.axis @ [0, 0, 1] > np.cos(np.radians(3))

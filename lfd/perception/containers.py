@@ -11,9 +11,9 @@ extent of all the container's points along that axis gives centre and height (a 
 is its body, its height includes the neck); a container whose points reach the table and whose
 fitted axis leans less than 25 deg stands on it: its axis is the table's normal (`stand_upright`),
 and where the normals-gated surface fit finds no wall, the wall is fitted again from the normal
-without the gate (kept when it stands within 25 deg and shows at least 3 cm of wall);
-a standing container's base cut off by the segmenter's height threshold is extended down to the table.  The enclosing cylinder holds all
-`fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
+without the gate (kept when it stands within 25 deg and shows at least 3 cm of wall); a standing
+container's base cut off by the segmenter's height threshold is extended down to the table.  The
+enclosing cylinder holds all `fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
 the surface fit, since from one side a free enclosing axis leans towards the camera.
 
     from lfd.perception.containers import observe_frame

@@ -47,4 +47,3 @@ def jsgf_words(text: str) -> set[str]:
     """The spoken words of a JSGF grammar's rules (names in <>, comments, operators and weights out)."""
     body = re.sub(r"/\*.*?\*/|//[^\n]*|#JSGF[^;]*;|grammar [^;]*;|<[^>]*>|/[^/]*/|public", " ", text, flags=re.S)
     return set(tokens(body.replace("=", " ")))
-

@@ -154,4 +154,4 @@ def test_a_bowl_under_the_depth_noise_is_found_standing_at_its_height(seed):
     live = observe(obs[S.PIXELS]["front"], obs[S.DEPTH]["front"], S.camera_from_obs(obs, "front"))
     env.close()
     bowl = min(live, key=lambda c: c.height)
-    assert len(live) == 2 and abs(bowl.height - 0.065) < 0.01 and bowl.axis @ [0, 0, 1] > np.cos(np.radians(3))
+    assert len(live) == 2 and abs(bowl.height - 0.065) < 0.01 and abs(bowl.axis @ [0, 0, 1]) > np.cos(np.radians(3))

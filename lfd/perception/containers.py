@@ -14,7 +14,8 @@ and where the normals-gated surface fit finds no wall, the wall is fitted again 
 without the gate (kept when it stands within 25 deg and shows at least 3 cm of wall); a standing
 container's base cut off by the segmenter's height threshold is extended down to the table.  The
 enclosing cylinder holds all `fit.max_points_enclosing` points; by default (`max_enclosing_tilt_deg: 0`) it is coaxial with
-the surface fit, since from one side a free enclosing axis leans towards the camera.
+the surface fit as fitted, before `stand_upright` (since from one side a free enclosing axis leans
+towards the camera).
 
     from lfd.perception.containers import observe_frame
     obs = observe_frame(frame, labels, camera, cfg, table)     # list[ContainerObservation]

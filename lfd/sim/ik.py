@@ -74,31 +74,48 @@ def solve_ik(model, chain: IkChain, q0: np.ndarray, target_pos: np.ndarray, targ
     0.1 rad miss weighs like 3 cm.  Damping keeps steps finite near singularities; steps are
     clipped to `max_step` rad and to the joint limits.  target_rot None solves position only.
     q_rest: a posture pulled towards in the Jacobian's null space (keeps the wrist off its limits).
+
+    The loop keeps NumPy's per-call overhead out (the target's quaternion once, buffers filled in
+    place, MuJoCo's own 3-vector helpers): the same arithmetic in the same order as the plain
+    form, so the same bits (tests/sim/test_ik.py checks it against that form), in about half the
+    time; the planners solve ~1200 poses a pour trial.
     """
     import mujoco
 
     if data is None:
         data = mujoco.MjData(model)
-    q = np.clip(np.asarray(q0, float).copy(), chain.lower, chain.upper)
+    lower, upper, dofs, body = chain.lower, chain.upper, chain.dof_adr, chain.body
+    q = np.clip(np.asarray(q0, float).copy(), lower, upper)
     jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    m, n = (3 if target_rot is None else 6), len(q)
+    e, J = np.empty(m), np.empty((m, n))
+    damp = damping**2 * np.eye(m)
+    null_eye = np.eye(n)
+    qt, qb, erot, pos = np.empty(4), np.empty(4), np.empty(3), np.empty(3)
+    if target_rot is not None:
+        mujoco.mju_mat2Quat(qt, np.ascontiguousarray(target_rot, dtype=float).ravel())
+    qpos = data.qpos
     err_norm = np.inf
     for _ in range(iterations):
-        data.qpos[chain.qpos_adr] = q
+        qpos[chain.qpos_adr] = q
         _forward(model, data)
-        pos, rot = tool_pose(model, data, chain)
-        e = target_pos - pos
-        mujoco.mj_jac(model, data, jacp, jacr, pos, chain.body)
-        J = jacp[:, chain.dof_adr]
+        R = data.xmat[body].reshape(3, 3)
+        np.add(data.xpos[body], R @ chain.point, out=pos)
+        np.subtract(target_pos, pos, out=e[:3])
+        mujoco.mj_jac(model, data, jacp, jacr, pos, body)
+        J[:3] = jacp[:, dofs]
         if target_rot is not None:
-            e = np.concatenate([e, rot_weight * rotation_error(target_rot, rot)])
-            J = np.vstack([J, rot_weight * jacr[:, chain.dof_adr]])
-        err_norm = float(np.linalg.norm(e))
+            mujoco.mju_mat2Quat(qb, data.xmat[body])
+            mujoco.mju_subQuat(erot, qt, qb)
+            np.multiply(rot_weight, R @ erot, out=e[3:])
+            np.multiply(rot_weight, jacr[:, dofs], out=J[3:])
+        err_norm = float(np.sqrt(e @ e))
         if err_norm < tol:
             break
-        JJ = J.T @ np.linalg.inv(J @ J.T + damping**2 * np.eye(len(e)))
+        JJ = J.T @ np.linalg.inv(J @ J.T + damp)
         dq = JJ @ e
         if q_rest is not None:
-            dq += (np.eye(len(q)) - JJ @ J) @ (rest_gain * (q_rest - q))
-        scale = max(1.0, np.abs(dq).max() / max_step)
-        q = np.clip(q + dq / scale, chain.lower, chain.upper)
+            dq += (null_eye - JJ @ J) @ (rest_gain * (q_rest - q))
+        scale = max(1.0, float(np.abs(dq).max()) / max_step)
+        q = np.minimum(np.maximum(q + dq / scale, lower), upper)
     return q, err_norm

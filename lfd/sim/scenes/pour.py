@@ -92,6 +92,13 @@ def _world(cfg: SceneConfig) -> tuple[str, list[str]]:
     return f"<worldbody>{body}</worldbody>{equality}", mat_names
 
 
+# MuJoCo's sleeping (mjENBL_SLEEP): a body tree at rest (under `sleep_tolerance`, 1 mm/s, for a
+# while) is left out of the step until something awake touches it.  In a pour the target and what
+# lies in it rest through most of a trial; their contacts (a container's wall ring stands on the
+# table on 96 points) were most of the constraint solver's work, ~70 % of a trial's CPU.
+SLEEP = '<option><flag sleep="enable"/></option>'
+
+
 @SCENES.register("pour")
 def pour_scene(cfg: SceneConfig) -> Scene:
     """The demonstration scene: no robot; a mocap hand (the human) carries the source container."""
@@ -111,6 +118,6 @@ def panda_pour_scene(cfg: SceneConfig) -> Scene:
     """
     world, mat_names = _world(cfg)
     xml = (f'<mujoco model="panda_pour">{_HEADER.format(timestep=cfg.timestep, w=cfg.camera.width, h=cfg.camera.height)}'
-           f"{world}</mujoco>")
+           f"{SLEEP}{world}</mujoco>")
     return Scene("panda_pour", xml, cfg, {"source": container_spec(cfg.source), "target": container_spec(cfg.target)},
                  material_spec(cfg.material), mat_names, robot_base=ROBOT_BASE)

@@ -1,6 +1,7 @@
 """`lfd eval speech`: spoken commands end to end (speech -> text -> object), synthesized offline.
 
     lfd eval speech --prompt-model outputs/prompt/oneshot9_words --seed 1000 --out eval/results/speech
+    lfd eval speech --asr-model whisper --out eval/results/speech_whisper     # Whisper tiny.en instead
 
 Needs espeak-ng (`apt install espeak-ng`) to speak the test commands; see lfd.speech.evaluate for
 how they are made.  Writes OUT.md (the command at the top, the confusion per object, every command
@@ -22,6 +23,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=SEED, default=1000, help="commands, voices and noise (default 1000)")
     p.add_argument("--phrasings", type=integer(1, 100), default=5, help="commands per object (default 5)")
     p.add_argument("--unknown", type=integer(0, 50), default=10, help="commands for unregistered objects (default 10)")
+    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
+                   help="a local Whisper model, as `lfd listen --asr-model` (default: PocketSphinx, command grammar)")
     p.add_argument("--out", type=out_dir, default=Path("eval/results/speech"), help="report stem (default eval/results/speech)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -36,14 +39,20 @@ def run(args: argparse.Namespace) -> int:
     from lfd.speech.synth import espeak
 
     espeak()                                           # missing tool: one line before any work
+    if args.asr_model is not None:
+        from lfd.speech.whisper import resolve_model
+
+        resolve_model(args.asr_model)
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models
 
         model = default_models([])["prompt"]
     clf = PromptClassifier.load(model)
-    m = evaluate_speech(clf, args.seed, args.phrasings, args.unknown, progress=not args.no_progress)
-    cmd = shlex.join(["lfd", "eval", "speech", "--prompt-model", str(model), "--seed", str(args.seed),
+    m = evaluate_speech(clf, args.seed, args.phrasings, args.unknown, progress=not args.no_progress,
+                        asr_model=args.asr_model)
+    asr = [] if args.asr_model is None else ["--asr-model", str(args.asr_model)]
+    cmd = shlex.join(["lfd", "eval", "speech", "--prompt-model", str(model), *asr, "--seed", str(args.seed),
                       "--phrasings", str(args.phrasings), "--unknown", str(args.unknown), "--out", str(args.out)])
     md, _ = write_report(args.out, "Spoken commands end to end", cmd, markdown(m, clf.objects), m)
     print(f"right object {m['accuracy']:.3f} of {m['n_known']}, wrong object {m['wrong_object']:.3f}; unknown "

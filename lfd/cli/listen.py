@@ -2,11 +2,13 @@
 
     lfd listen cmd.wav                                         # the embedded prompt model's objects
     lfd listen cmd.wav --prompt-model outputs/prompt/oneshot9_words --out heard.json
+    lfd listen cmd.wav --asr-model whisper                     # Whisper tiny.en (`lfd models fetch whisper`)
 
 Speech recognition is PocketSphinx (its en-us model ships in the wheel) with a grammar made from the
 prompt model's command templates and object names and aliases (plus its distractor objects, so that
 an unregistered object is heard as itself and rejected); words missing from the CMU dictionary get
-derived pronunciations.  The transcript goes to the prompt classifier, whose rejection threshold
+derived pronunciations.  `--asr-model` uses a local Whisper model instead (faster-whisper;
+lfd.speech.whisper): open vocabulary, prompted with the object names.  The transcript goes to the prompt classifier, whose rejection threshold
 applies as to typed prompts.  Exit status: 0 an object, 1 heard but no registered object,
 2 bad input or no command heard (silence, a hiss, speech that is not a command).
 """
@@ -26,6 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("audio", type=in_file, help="the command as a PCM .wav file (any rate; channels averaged)")
     p.add_argument("--prompt-model", type=Path, default=None,
                    help="model folder from `lfd train prompt` (default: the embedded one)")
+    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
+                   help="recognize with a local Whisper model: `whisper` (after `lfd models fetch whisper`) or a "
+                        "CTranslate2 Whisper folder (default: PocketSphinx with the command grammar)")
     p.add_argument("--out", type=out_file(".json"), default=None, help="also write the result as JSON here")
     p.set_defaults(func=run)
 
@@ -35,16 +40,19 @@ def run(args: argparse.Namespace) -> int:
     from lfd.fileio import atomic_write
     from lfd.models.prompt import PromptClassifier
     from lfd.speech.audio import read_wav
-    from lfd.speech.listen import Listener, spoken_names
+    from lfd.speech.listen import spoken_names
+    from lfd.speech.whisper import make_listener, resolve_model
 
     x = read_wav(args.audio)                           # bad audio fails before any model loads
+    if args.asr_model is not None:
+        resolve_model(args.asr_model)
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models
 
         model = default_models([])["prompt"]
     clf = PromptClassifier.load(model)
-    t = Listener(*spoken_names(clf.cfg)).transcribe(x)
+    t = make_listener(args.asr_model, *spoken_names(clf.cfg)).transcribe(x)
     result = {"audio": str(args.audio), "transcript": t.text, "heard": t.reason, "seconds": round(t.seconds, 2)}
     if t.text is not None:
         r = clf.classify([t.text])[0]

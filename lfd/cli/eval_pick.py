@@ -41,6 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="a recorded command (WAV) for every trial: its transcript is the prompt")
     p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
                    help="with --speech/--command-audio: recognize with a local Whisper model, as `lfd listen --asr-model`")
+    p.add_argument("--agree-with-grammar", action="store_true",
+                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
+                        "both recognizers pick it or one picks it and the other none, never where they pick two")
     p.add_argument("--rerun-dir", type=out_dir, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
     p.add_argument("--out", type=out_stem, default="eval/results/pick", help="results stem: OUT.md, OUT.json")
     p.add_argument("--no-progress", action="store_true")
@@ -64,13 +67,14 @@ def run(args: argparse.Namespace) -> int:
     args.objects = args.objects or list(ONESHOT9)
     if args.speech and args.command_audio is not None:
         raise LfdUserError("--speech synthesizes each trial's command, --command-audio gives one recording: pass one")
-    if args.asr_model is not None and not (args.speech or args.command_audio is not None):
+    if (args.asr_model is not None or args.agree_with_grammar) and not (args.speech or args.command_audio is not None):
         raise LfdUserError("--asr-model recognizes spoken commands: add --speech or --command-audio FILE")
     hear = None
     if args.speech or args.command_audio is not None:
         from lfd.speech.evaluate import Spoken
 
-        hear = Spoken(dirs[0], args.seed, args.command_audio, asr_model=args.asr_model)
+        hear = Spoken(dirs[0], args.seed, args.command_audio, asr_model=args.asr_model,
+                      agree_with_grammar=args.agree_with_grammar)
     from lfd.cli.main import command_line
 
     command = command_line(args)

@@ -25,6 +25,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--unknown", type=integer(0, 50), default=10, help="commands for unregistered objects (default 10)")
     p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
                    help="a local Whisper model, as `lfd listen --asr-model` (default: PocketSphinx, command grammar)")
+    p.add_argument("--agree-with-grammar", action="store_true",
+                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
+                        "both recognizers pick it or one picks it and the other none, never where they pick two")
     p.add_argument("--out", type=out_dir, default=Path("eval/results/speech"), help="report stem (default eval/results/speech)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -43,6 +46,10 @@ def run(args: argparse.Namespace) -> int:
         from lfd.speech.whisper import resolve_model
 
         resolve_model(args.asr_model)
+    elif args.agree_with_grammar:
+        from lfd.errors import LfdUserError
+
+        raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models
@@ -50,8 +57,9 @@ def run(args: argparse.Namespace) -> int:
         model = default_models([])["prompt"]
     clf = PromptClassifier.load(model)
     m = evaluate_speech(clf, args.seed, args.phrasings, args.unknown, progress=not args.no_progress,
-                        asr_model=args.asr_model)
+                        asr_model=args.asr_model, agree_with_grammar=args.agree_with_grammar)
     asr = [] if args.asr_model is None else ["--asr-model", str(args.asr_model)]
+    asr += ["--agree-with-grammar"] if args.agree_with_grammar else []
     cmd = shlex.join(["lfd", "eval", "speech", "--prompt-model", str(model), *asr, "--seed", str(args.seed),
                       "--phrasings", str(args.phrasings), "--unknown", str(args.unknown), "--out", str(args.out)])
     md, _ = write_report(args.out, "Spoken commands end to end", cmd, markdown(m, clf.objects), m)

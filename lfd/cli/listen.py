@@ -31,6 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
                    help="recognize with a local Whisper model: `whisper` (after `lfd models fetch whisper`) or a "
                         "CTranslate2 Whisper folder (default: PocketSphinx with the command grammar)")
+    p.add_argument("--agree-with-grammar", action="store_true",
+                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
+                        "both recognizers pick it or one picks it and the other none, never where they pick two")
     p.add_argument("--out", type=out_file(".json"), default=None, help="also write the result as JSON here")
     p.set_defaults(func=run)
 
@@ -46,13 +49,16 @@ def run(args: argparse.Namespace) -> int:
     x = read_wav(args.audio)                           # bad audio fails before any model loads
     if args.asr_model is not None:
         resolve_model(args.asr_model)
+    elif args.agree_with_grammar:
+        raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models
 
         model = default_models([])["prompt"]
     clf = PromptClassifier.load(model)
-    t = make_listener(args.asr_model, *spoken_names(clf.cfg)).transcribe(x)
+    t = make_listener(args.asr_model, *spoken_names(clf.cfg), agree_with_grammar=args.agree_with_grammar,
+                      clf=clf).transcribe(x)
     result = {"audio": str(args.audio), "transcript": t.text, "heard": t.reason, "seconds": round(t.seconds, 2)}
     if t.text is not None:
         r = clf.classify([t.text])[0]

@@ -44,16 +44,17 @@ def spoken_set(clf, seed: int, phrasings: int = 5, unknown: int = 10, snr=(10.0,
 
 
 def evaluate_speech(clf, seed: int, phrasings: int = 5, unknown: int = 10, progress: bool = True,
-                    asr_model=None) -> dict:
+                    asr_model=None, agree_with_grammar: bool = False) -> dict:
     """`asr_model`: None for PocketSphinx with the command grammar, else a Whisper model
-    (lfd.speech.whisper.resolve_model)."""
+    (lfd.speech.whisper.resolve_model); `agree_with_grammar`: both (`whisper.AgreeingListener`)."""
     from tqdm import tqdm
 
     from lfd.speech.listen import spoken_names
     from lfd.speech.synth import add_noise, speak
     from lfd.speech.whisper import make_listener
 
-    ear, rng = make_listener(asr_model, *spoken_names(clf.cfg)), np.random.default_rng(seed + 1)
+    ear = make_listener(asr_model, *spoken_names(clf.cfg), agree_with_grammar=agree_with_grammar, clf=clf)
+    rng = np.random.default_rng(seed + 1)
     rows = []
     for it in tqdm(spoken_set(clf, seed, phrasings, unknown), desc="spoken commands", disable=not progress):
         x = add_noise(speak(it["text"], it["voice"], it["speed"], it["pitch"]), it["snr_db"], rng)
@@ -65,7 +66,8 @@ def evaluate_speech(clf, seed: int, phrasings: int = 5, unknown: int = 10, progr
     refused = [ear.transcribe(b).text is None for b in blank]
     known = [r for r in rows if r["truth"] is not None]
     unk = [r for r in rows if r["truth"] is None]
-    return {"seed": seed, "asr": "pocketsphinx" if asr_model is None else f"whisper {asr_model}", "n_known": len(known), "n_unknown": len(unk), "rows": rows,
+    asr = "pocketsphinx" if asr_model is None else f"whisper {asr_model}" + (" + grammar" if agree_with_grammar else "")
+    return {"seed": seed, "asr": asr, "n_known": len(known), "n_unknown": len(unk), "rows": rows,
             "accuracy": float(np.mean([r["object"] == r["truth"] for r in known])),
             "wrong_object": float(np.mean([r["object"] not in (None, r["truth"]) for r in known])),
             "unknown_rejected": float(np.mean([r["object"] is None for r in unk])) if unk else 1.0,
@@ -85,9 +87,13 @@ def markdown(m: dict, objects: list[str]) -> str:
     lines = "\n".join(f"| {r['text']} | {r['voice']} {r['speed']} wpm p{r['pitch']} | {r['snr_db']} | "
                       f"{r['transcript'] or '(' + r['heard'] + ')'} | {r['object'] or 'rejected'} |" for r in m["rows"])
     asr = m.get("asr", "pocketsphinx")
-    how = ("spectral subtraction, then PocketSphinx 5.1.1 en-us with lfd's command grammar" if asr == "pocketsphinx"
-           else f"a local Whisper model (`--asr-model {asr.split(' ', 1)[1]}`, faster-whisper, prompted with the "
-                f"object names; lfd.speech.whisper)")
+    grammar = "spectral subtraction, then PocketSphinx 5.1.1 en-us with lfd's command grammar"
+    model = asr.split(" ")[1] if asr != "pocketsphinx" else ""
+    whisper = (f"a local Whisper model (`--asr-model {model}`, faster-whisper, prompted with the object names; "
+               f"lfd.speech.whisper)")
+    how = grammar if asr == "pocketsphinx" else \
+        (f"both {whisper} and {grammar} (`--agree-with-grammar`: the object stands where both pick it or one "
+         f"picks it and the other none, none where they pick two)" if asr.endswith("+ grammar") else whisper)
     return f"""Commands synthesized by espeak-ng (8 voices, 130-180 words a minute, pitch 35-65) with white noise
 at 10-20 dB SNR, seed {m["seed"]} (seeds 1-3, 1000, 2000 and 3000 were used before: development and the earlier reports); {how}; the prompt classifier's threshold applies to the
 transcripts.
@@ -110,7 +116,8 @@ class Spoken:
     seeded espeak-ng voice with seeded noise, or one recorded `audio` file for every trial; `__call__`
     gives what was said and what the listener heard ("" for nothing)."""
 
-    def __init__(self, prompt_dir, seed: int = 0, audio=None, snr=(10.0, 20.0), asr_model=None) -> None:
+    def __init__(self, prompt_dir, seed: int = 0, audio=None, snr=(10.0, 20.0), asr_model=None,
+                 agree_with_grammar: bool = False) -> None:
         from lfd.models.prompt import PromptClassifier
         from lfd.speech.listen import spoken_names
         from lfd.speech.synth import espeak
@@ -120,7 +127,8 @@ class Spoken:
             from lfd.policies.pick import default_models
 
             prompt_dir = default_models([])["prompt"]
-        self.ear = make_listener(asr_model, *spoken_names(PromptClassifier.load(prompt_dir).cfg))
+        clf = PromptClassifier.load(prompt_dir)
+        self.ear = make_listener(asr_model, *spoken_names(clf.cfg), agree_with_grammar=agree_with_grammar, clf=clf)
         self.seed, self.snr = seed, snr
         self._recorded = None
         if audio is None:

@@ -196,6 +196,8 @@ CASES = [
     (["listen", "{wav}", "--asr-model", "{tmp}/no_model"], 2, "no_model: no Whisper model at"),
     (["eval", "speech", "--asr-model", "{tmp}/no_model"], 2, "no_model: no Whisper model at"),
     (["eval", "pick", "--default-models", "--asr-model", "whisper"], 2, "add --speech or --command-audio"),
+    (["listen", "{wav}", "--agree-with-grammar"], 2, "add --asr-model whisper"),
+    (["eval", "speech", "--agree-with-grammar"], 2, "add --asr-model whisper"),
 ]
 
 

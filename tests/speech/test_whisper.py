@@ -93,3 +93,51 @@ def test_a_real_recorded_command_is_heard(model):
 
     t = WhisperListener(model).transcribe(np.frombuffer(REAL.read_bytes(), "<i2"))
     assert t.text == "go forward 10 meters"                  # as measured: Whisper writes the number
+
+
+class _Said:
+    """A recognizer that hears what it is told to (the agreement rule's cases, no audio needed)."""
+
+    def __init__(self, text):
+        self.text = text
+
+    def transcribe(self, x):
+        from lfd.speech.listen import Transcript
+
+        return Transcript(self.text, "heard" if self.text else "no speech", 1.0, 0.1)
+
+
+class _Words:
+    """Picks the object whose name is in the text (the prompt classifier's role in the rule)."""
+
+    def classify(self, texts):
+        from types import SimpleNamespace
+
+        return [SimpleNamespace(object=next((o for o in ("pen", "spoon") if o in t), None)) for t in texts]
+
+
+@pytest.mark.parametrize("grammar, whisper, heard", [
+    ("pick up the pen", "pick up the pen please", "pick up the pen"),       # both pick it: the grammar's text
+    ("pick up the tomato", "pick up the pen", "pick up the pen"),           # one picks it, the other none
+    ("pick up the pen", "pick up the telescope", "pick up the pen"),
+    ("pick up the pen", "pick up the spoon", None),                         # two objects: nothing acted on
+    ("pick up the tomato", "pick up the telescope", "pick up the tomato"),  # no object: what was heard
+    (None, None, None),
+])
+def test_two_recognizers_agree_on_one_object_or_none(grammar, whisper, heard):
+    from lfd.speech.whisper import AgreeingListener
+
+    t = AgreeingListener(_Said(grammar), _Said(whisper), _Words()).transcribe(np.zeros(16000, np.int16))
+    assert t.text == heard
+    if grammar and whisper and heard is None:
+        assert "the recognizers disagree" in t.reason and t.decode_s == pytest.approx(0.2)
+
+
+@needs_espeak
+def test_lfd_listen_with_both_recognizers_reaches_the_object(tmp_path, model, no_network):
+    from lfd.speech.synth import speak
+
+    write_wav(tmp_path / "cmd.wav", speak("hand me the glue stick", "en-gb", 150, 50))
+    assert main(["listen", str(tmp_path / "cmd.wav"), "--asr-model", "whisper", "--agree-with-grammar",
+                 "--out", str(tmp_path / "h.json")]) == 0
+    assert no_network == [] and json.loads((tmp_path / "h.json").read_text())["object"] == "glue_stick"

@@ -8,8 +8,9 @@ Speech recognition is PocketSphinx (its en-us model ships in the wheel) with a g
 prompt model's command templates and object names and aliases (plus its distractor objects, so that
 an unregistered object is heard as itself and rejected); words missing from the CMU dictionary get
 derived pronunciations.  `--asr-model` uses a local Whisper model instead (faster-whisper;
-lfd.speech.whisper): open vocabulary, prompted with the object names.  The transcript goes to the prompt classifier, whose rejection threshold
-applies as to typed prompts.  Exit status: 0 an object, 1 heard but no registered object,
+lfd.speech.whisper): open vocabulary, prompted with the object names; `--agree-with-grammar` runs
+both and acts on an object only where they do not pick two.  The transcript goes to the prompt
+classifier, whose rejection threshold applies as to typed prompts.  Exit status: 0 an object, 1 heard but no registered object,
 2 bad input or no command heard (silence, a hiss, speech that is not a command).
 """
 

@@ -77,8 +77,8 @@ def solve_ik(model, chain: IkChain, q0: np.ndarray, target_pos: np.ndarray, targ
 
     The loop keeps NumPy's per-call overhead out (the target's quaternion once, buffers filled in
     place, MuJoCo's own 3-vector helpers): the same arithmetic in the same order as the plain
-    form, so the same bits (tests/sim/test_ik.py checks it against that form), in about half the
-    time; the planners solve ~1200 poses a pour trial.
+    form, so the same bits (tests/sim/test_ik.py checks it against that form), in 1/1.22 of the
+    time (400 random solves); the planners solve ~1200 poses a pour trial.
     """
     import mujoco
 

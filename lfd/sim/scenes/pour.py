@@ -95,7 +95,8 @@ def _world(cfg: SceneConfig) -> tuple[str, list[str]]:
 # MuJoCo's sleeping (mjENBL_SLEEP): a body tree at rest (under `sleep_tolerance`, 1 mm/s, for a
 # while) is left out of the step until something awake touches it.  In a pour the target and what
 # lies in it rest through most of a trial; their contacts (a container's wall ring stands on the
-# table on 96 points) were most of the constraint solver's work, ~70 % of a trial's CPU.
+# table on 96 points: 200 of a step's ~250 contacts) fed the constraint solver, ~70 % of the
+# physics' CPU.  Dev seeds 630-639, five cells: a trial's CPU 8.1 -> 5.1 s, 35 -> 36 clean.
 SLEEP = '<option><flag sleep="enable"/></option>'
 
 

@@ -22,15 +22,13 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
-import subprocess
-import sys
 import urllib.request
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
 from lfd.errors import LfdUserError
-from lfd.fileio import ENV_CACHE, cache_dir, partial_path  # noqa: F401  ENV_CACHE: the variable, named here too
+from lfd.fileio import ENV_CACHE, cache_dir, partial_path, pip_download_wheel  # noqa: F401  ENV_CACHE: the variable, named here too
 
 MODEL_FILE = "hand_landmarker.task"
 ENV_MODEL = "LFD_HAND_MODEL"
@@ -116,16 +114,8 @@ def _download(url: str, out: Path, timeout: float) -> None:
 
 
 def _pip_download(dest: Path, log: Callable[[str], None]) -> Path:
-    cmd = [sys.executable, "-m", "pip", "download", "--no-deps", "--only-binary=:all:",
-           "--disable-pip-version-check", "-q", "-d", str(dest), FALLBACK_WHEEL]
-    log(f"running: {' '.join(cmd[2:])}")
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    wheels = sorted(dest.glob("mediapipe-*.whl"))
-    if proc.returncode != 0 or not wheels:
-        last = (proc.stderr.strip().splitlines() or ["no wheel downloaded"])[-1]
-        raise LfdUserError(f"{FALLBACK_WHEEL}: pip download failed ({last}); download the wheel for this "
-                           f"platform elsewhere and run `{FETCH_COMMAND} --from-wheel WHEEL`")
-    return wheels[0]
+    return pip_download_wheel(FALLBACK_WHEEL, dest, "mediapipe-*.whl",
+                              f"download the wheel for this platform elsewhere and run `{FETCH_COMMAND} --from-wheel WHEEL`", log)
 
 
 def fetch_hand_model(dest: Path | None = None, *, url: str | None = OFFICIAL_URL, timeout: float = 10.0,

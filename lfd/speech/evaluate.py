@@ -88,7 +88,7 @@ def markdown(m: dict, objects: list[str]) -> str:
                       f"{r['transcript'] or '(' + r['heard'] + ')'} | {r['object'] or 'rejected'} |" for r in m["rows"])
     asr = m.get("asr", "pocketsphinx")
     grammar = "spectral subtraction, then PocketSphinx 5.1.1 en-us with lfd's command grammar"
-    model = asr.split(" ")[1] if asr != "pocketsphinx" else ""
+    model = asr.split(" ", 1)[1].removesuffix(" + grammar") if asr != "pocketsphinx" else ""
     whisper = (f"a local Whisper model (`--asr-model {model}`, faster-whisper, prompted with the object names; "
                f"lfd.speech.whisper)")
     how = grammar if asr == "pocketsphinx" else \

@@ -112,6 +112,33 @@ def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     return float(np.percentile(radial[near], 98))
 
 
+def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
+    """A bottle's neck radius (m): a circle fitted to the points within the top TOP_SLAB, in the
+    plane across the axis, its centre free (algebraic fit, then refitted twice without the points
+    off it by more than 2.5 robust sigmas, 2 mm at least); NaN with under 10 points.  The radial
+    distances from the body's axis (`top_radius`) are no measure of a neck under the depth noise:
+    there the body's fitted axis lies up to 12 mm off the neck's centre, and the neck (26 mm) came
+    out at 32-38 mm, too wide for the whole grasp, on 6 of dev seeds 630-649; its circle at 24-25."""
+    s, radial = _axial_radial(points, cyl)
+    near = (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01)
+    if near.sum() < 10:
+        return np.nan
+    u = np.cross(cyl.axis, [1.0, 0.0, 0.0] if abs(cyl.axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    rel = points[near] - cyl.center
+    x, y = rel @ u, rel @ np.cross(cyl.axis, u)
+    keep = np.ones(len(x), bool)
+    for _ in range(3):
+        A = np.c_[2 * x[keep], 2 * y[keep], np.ones(keep.sum())]
+        (cx, cy, k), *_ = np.linalg.lstsq(A, x[keep] ** 2 + y[keep] ** 2, rcond=None)
+        r = float(np.sqrt(max(k + cx * cx + cy * cy, 0.0)))
+        res = np.abs(np.hypot(x - cx, y - cy) - r)
+        keep = res < max(2.5 * 1.4826 * float(np.median(res[keep])), 0.002)
+        if keep.sum() < 10:
+            return np.nan
+    return r
+
+
 SHOULDER_TOL = 0.006    # a slice within this of the body's (or the top's) radius belongs to it
 SLICE = 0.005           # axial slices of the shoulder's profile
 
@@ -157,7 +184,12 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> lis
         s = tr.surface
         c = Cyl(s.center[0], s.axis[0] / np.linalg.norm(s.axis[0]), float(s.radius[0]), float(s.height[0]))
         top = Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c), float(tr.foreign_share[0]))
-        out.append(replace(top, shoulder=shoulder_height(pts, top)) if shape_kind(top) == "bottle" else top)
+        if shape_kind(top) == "bottle":   # its top is a neck: its own circle, then the shoulder down to it
+            neck = neck_radius(pts, top)
+            if np.isfinite(neck) and neck < top.top_radius:
+                top = replace(top, top_radius=neck)
+            top = replace(top, shoulder=shoulder_height(pts, top))
+        out.append(top)
     return out
 
 

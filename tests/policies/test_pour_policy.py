@@ -145,3 +145,21 @@ def test_dinobot_retrieves_the_matching_image():
     noisy = np.clip(b.astype(int) + rng.integers(-10, 10, b.shape), 0, 255).astype(np.uint8)
     assert retrieve(noisy, [da, db]) is db
     assert descriptor(a) @ descriptor(a) == pytest.approx(1.0)
+
+
+def test_a_neck_off_the_bodys_fitted_axis_has_its_own_circle():
+    """Under the depth noise the body's fitted axis lies up to 12 mm off the neck's centre: the
+    radial distances from it (`top_radius`) widen the 26 mm neck past the whole grasp's 32 mm, the
+    neck's own circle (`neck_radius`) does not."""
+    from lfd.policies.pour import WHOLE_TOP_MAX, neck_radius
+
+    rng = np.random.default_rng(0)
+    z = rng.uniform(0, 0.17, 4000)
+    phi = rng.uniform(0, np.pi, 4000)            # the near half, as one camera sees it
+    r = np.where(z > 0.125, 0.026, 0.042)
+    centre = np.where(z[:, None] > 0.125, [0.010, 0.004], [0.0, 0.0])   # the neck 11 mm off the body's axis
+    pts = np.c_[centre + r[:, None] * np.c_[np.cos(phi), np.sin(phi)], z] + rng.normal(0, 0.0015, (4000, 3))
+    cyl = Cyl(np.array([0, 0, 0.085]), np.array([0, 0, 1.0]), 0.042, 0.17)
+    assert top_radius(pts, cyl) > WHOLE_TOP_MAX
+    assert neck_radius(pts, cyl) == pytest.approx(0.026, abs=0.002) and neck_radius(pts, cyl) < WHOLE_TOP_MAX
+    assert np.isnan(neck_radius(pts[z < 0.1], cyl))   # nothing seen in the top slab

@@ -224,3 +224,15 @@ def demo_input(text: str) -> Path:
         raise argparse.ArgumentTypeError(f"{text}: a file:// URL names no host (file:///path); mount that "
                                          "machine's folder and pass its path")
     return Path(unquote(url.path))
+
+
+def add_asr_arguments(p, what: str = "recognize with") -> None:
+    """The recognizer flags of the commands that hear speech (`lfd listen`, `lfd eval speech`,
+    `lfd eval pick`): `--asr-model` and `--agree-with-grammar` (checked by
+    lfd.speech.whisper.check_asr)."""
+    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
+                   help=f"{what} a local Whisper model: `whisper` (after `lfd models fetch whisper`) or a CTranslate2 "
+                        "Whisper folder (default: PocketSphinx with the command grammar)")
+    p.add_argument("--agree-with-grammar", action="store_true",
+                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
+                        "both recognizers pick it or one picks it and the other none, never where they pick two")

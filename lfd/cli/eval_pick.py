@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import MAX_TRIALS, SEED, in_file, integer, out_dir, out_stem
+from lfd.cli.args import MAX_TRIALS, SEED, add_asr_arguments, in_file, integer, out_dir, out_stem
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,11 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "policy what `lfd listen` heard")
     p.add_argument("--command-audio", type=in_file, default=None,
                    help="a recorded command (WAV) for every trial: its transcript is the prompt")
-    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
-                   help="with --speech/--command-audio: recognize with a local Whisper model, as `lfd listen --asr-model`")
-    p.add_argument("--agree-with-grammar", action="store_true",
-                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
-                        "both recognizers pick it or one picks it and the other none, never where they pick two")
+    add_asr_arguments(p, "with --speech/--command-audio: hear the commands with")
     p.add_argument("--rerun-dir", type=out_dir, default=None, help="save each trial as DIR/pick_<object>_<seed>.rrd")
     p.add_argument("--out", type=out_stem, default="eval/results/pick", help="results stem: OUT.md, OUT.json")
     p.add_argument("--no-progress", action="store_true")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lfd.cli.args import SEED, integer, out_dir
+from lfd.cli.args import SEED, add_asr_arguments, integer, out_dir
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,11 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=SEED, default=1000, help="commands, voices and noise (default 1000)")
     p.add_argument("--phrasings", type=integer(1, 100), default=5, help="commands per object (default 5)")
     p.add_argument("--unknown", type=integer(0, 50), default=10, help="commands for unregistered objects (default 10)")
-    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
-                   help="a local Whisper model, as `lfd listen --asr-model` (default: PocketSphinx, command grammar)")
-    p.add_argument("--agree-with-grammar", action="store_true",
-                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
-                        "both recognizers pick it or one picks it and the other none, never where they pick two")
+    add_asr_arguments(p, "hear the commands with")
     p.add_argument("--out", type=out_dir, default=Path("eval/results/speech"), help="report stem (default eval/results/speech)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(func=run)
@@ -42,14 +38,9 @@ def run(args: argparse.Namespace) -> int:
     from lfd.speech.synth import espeak
 
     espeak()                                           # missing tool: one line before any work
-    if args.asr_model is not None:
-        from lfd.speech.whisper import resolve_model
+    from lfd.speech.whisper import check_asr
 
-        resolve_model(args.asr_model)
-    elif args.agree_with_grammar:
-        from lfd.errors import LfdUserError
-
-        raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
+    check_asr(args.asr_model, args.agree_with_grammar)
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models

@@ -20,7 +20,7 @@ import argparse
 import json
 from pathlib import Path
 
-from lfd.cli.args import in_file, out_file
+from lfd.cli.args import add_asr_arguments, in_file, out_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,12 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("audio", type=in_file, help="the command as a PCM .wav file (any rate; channels averaged)")
     p.add_argument("--prompt-model", type=Path, default=None,
                    help="model folder from `lfd train prompt` (default: the embedded one)")
-    p.add_argument("--asr-model", default=None, metavar="whisper|DIR",
-                   help="recognize with a local Whisper model: `whisper` (after `lfd models fetch whisper`) or a "
-                        "CTranslate2 Whisper folder (default: PocketSphinx with the command grammar)")
-    p.add_argument("--agree-with-grammar", action="store_true",
-                   help="with --asr-model: also hear the command with PocketSphinx's grammar; an object stands where "
-                        "both recognizers pick it or one picks it and the other none, never where they pick two")
+    add_asr_arguments(p)
     p.add_argument("--out", type=out_file(".json"), default=None, help="also write the result as JSON here")
     p.set_defaults(func=run)
 
@@ -45,13 +40,10 @@ def run(args: argparse.Namespace) -> int:
     from lfd.models.prompt import PromptClassifier
     from lfd.speech.audio import read_wav
     from lfd.speech.listen import spoken_names
-    from lfd.speech.whisper import make_listener, resolve_model
+    from lfd.speech.whisper import check_asr, make_listener
 
     x = read_wav(args.audio)                           # bad audio fails before any model loads
-    if args.asr_model is not None:
-        resolve_model(args.asr_model)
-    elif args.agree_with_grammar:
-        raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
+    check_asr(args.asr_model, args.agree_with_grammar)
     model = args.prompt_model
     if model is None:
         from lfd.policies.pick import default_models

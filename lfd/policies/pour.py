@@ -102,11 +102,17 @@ def _axial_radial(points: np.ndarray, cyl: Cyl) -> tuple[np.ndarray, np.ndarray]
     return s, np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)
 
 
+def _top_slab(points: np.ndarray, cyl: Cyl) -> tuple[np.ndarray, np.ndarray]:
+    """Which points lie in the top TOP_SLAB of a cylinder (up to 5 mm above it, within 1 cm
+    outside its wall), and every point's distance from its axis."""
+    s, radial = _axial_radial(points, cyl)
+    return (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01), radial
+
+
 def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     """Largest radial distance of the points within the top TOP_SLAB of a cylinder (m): the rim's
     (or a bottle neck's) outer radius, which the body's cylinder fit does not tell."""
-    s, radial = _axial_radial(points, cyl)
-    near = (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01)
+    near, radial = _top_slab(points, cyl)
     if near.sum() < 10:
         return cyl.radius
     return float(np.percentile(radial[near], 98))
@@ -119,8 +125,7 @@ def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
     distances from the body's axis (`top_radius`) are no measure of a neck under the depth noise:
     there the body's fitted axis lies up to 12 mm off the neck's centre, and the neck (26 mm) came
     out at 32-38 mm, too wide for the whole grasp, on 6 of dev seeds 630-649; its circle at 24-25."""
-    s, radial = _axial_radial(points, cyl)
-    near = (s > 0.5 * cyl.height - TOP_SLAB) & (s < 0.5 * cyl.height + 0.005) & (radial < cyl.radius + 0.01)
+    near, _ = _top_slab(points, cyl)
     if near.sum() < 10:
         return np.nan
     u = np.cross(cyl.axis, [1.0, 0.0, 0.0] if abs(cyl.axis[0]) < 0.9 else [0.0, 1.0, 0.0])

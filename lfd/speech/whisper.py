@@ -140,17 +140,26 @@ class AgreeingListener:
         return self.transcribe(read_wav(path))
 
 
+def check_asr(asr_model: str | Path | None, agree_with_grammar: bool) -> Path | None:
+    """The Whisper model folder of `--asr-model` (None for PocketSphinx alone), or the one-line
+    error of a missing model or of `--agree-with-grammar` without one: before any model loads."""
+    if asr_model is None:
+        if agree_with_grammar:
+            raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
+        return None
+    return resolve_model(asr_model)
+
+
 def make_listener(asr_model: str | Path | None, objects: list[str], others: list[str], *, agree_with_grammar: bool = False,
                   clf=None):
     """PocketSphinx with the command grammar (asr_model None), else Whisper from `resolve_model`;
     `agree_with_grammar`: both, as `AgreeingListener` (needs the prompt classifier `clf`)."""
     from lfd.speech.listen import Listener
 
-    if asr_model is None:
-        if agree_with_grammar:
-            raise LfdUserError("--agree-with-grammar pairs Whisper with the grammar: add --asr-model whisper (or DIR)")
+    model = check_asr(asr_model, agree_with_grammar)
+    if model is None:
         return Listener(objects, others)
-    whisper = WhisperListener(resolve_model(asr_model), objects, others)
+    whisper = WhisperListener(model, objects, others)
     return AgreeingListener(Listener(objects, others), whisper, clf) if agree_with_grammar else whisper
 
 

@@ -36,7 +36,18 @@ class Transcript:
     decode_s: float
 
 
-class Listener:
+class Ear:
+    """A recognizer: `transcribe(x)` of 16 kHz mono int16 audio, and `transcribe_file` of a WAV
+    file (any rate and width: `audio.read_wav` resamples)."""
+
+    def transcribe(self, x: np.ndarray) -> Transcript:
+        raise NotImplementedError
+
+    def transcribe_file(self, path: str | Path) -> Transcript:
+        return self.transcribe(read_wav(path))
+
+
+class Listener(Ear):
     """A decoder with the command grammar of `objects` (+ `others`, heard to be rejected), or a JSGF
     grammar of one's own (`jsgf`, its text); `clean`: spectral subtraction of stationary noise
     first (audio.denoise)."""
@@ -75,9 +86,6 @@ class Listener:
         hyp = self._dec.hyp()
         text = " ".join(hyp.hypstr.split()) if hyp is not None else ""
         return Transcript(text or None, "heard" if text else "not a command", seconds, time.process_time() - t0)
-
-    def transcribe_file(self, path: str | Path) -> Transcript:
-        return self.transcribe(read_wav(path))
 
 
 def spoken_names(cfg) -> tuple[list[str], list[str]]:

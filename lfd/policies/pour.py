@@ -46,6 +46,7 @@ class Cyl:
     top_radius: float = np.nan   # outer radius of the top (rim or neck), from the points
     contents: float = 0.0        # share of its silhouette in another colour: what it holds, seen
     shoulder: float = np.nan     # axial span over which the body narrows to the top (a bottle's shoulder)
+    top_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))   # a neck's centre from the axis, across it
 
     @property
     def top(self) -> np.ndarray:
@@ -118,16 +119,19 @@ def top_radius(points: np.ndarray, cyl: Cyl) -> float:
     return float(np.percentile(radial[near], 98))
 
 
-def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
-    """A bottle's neck radius (m): a circle fitted to the points within the top TOP_SLAB, in the
-    plane across the axis, its centre free (algebraic fit, then refitted twice without the points
-    off it by more than 2.5 robust sigmas, 2 mm at least); NaN with under 10 points.  The radial
-    distances from the body's axis (`top_radius`) are no measure of a neck under the depth noise:
-    there the body's fitted axis lies up to 12 mm off the neck's centre, and the neck (26 mm) came
-    out at 32-38 mm, too wide for the whole grasp, on 6 of dev seeds 630-649; its circle at 24-25."""
+def neck_circle(points: np.ndarray, cyl: Cyl) -> tuple[float, np.ndarray]:
+    """A bottle's neck: its radius (m) and its centre's offset from the body's axis (world,
+    across the axis), from a circle fitted to the points within the top TOP_SLAB, in the plane
+    across the axis, its centre free (algebraic fit, then refitted twice without the points off it
+    by more than 2.5 robust sigmas, 2 mm at least); NaN and no offset with under 10 points.  The
+    radial distances from the body's axis (`top_radius`) are no measure of a neck under the depth
+    noise: there the body's fitted axis lies up to 12 mm off the neck's centre, and the neck (26 mm)
+    came out at 32-38 mm, too wide for the whole grasp, on 6 of dev seeds 630-649; its circle at
+    24-25."""
     near, _ = _top_slab(points, cyl)
+    none = (np.nan, np.zeros(3))
     if near.sum() < 10:
-        return np.nan
+        return none
     u = np.cross(cyl.axis, [1.0, 0.0, 0.0] if abs(cyl.axis[0]) < 0.9 else [0.0, 1.0, 0.0])
     u /= np.linalg.norm(u)
     rel = points[near] - cyl.center
@@ -140,8 +144,13 @@ def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
         res = np.abs(np.hypot(x - cx, y - cy) - r)
         keep = res < max(2.5 * 1.4826 * float(np.median(res[keep])), 0.002)
         if keep.sum() < 10:
-            return np.nan
-    return r
+            return none
+    return r, cx * u + cy * np.cross(cyl.axis, u)
+
+
+def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
+    """The radius of `neck_circle` (m)."""
+    return neck_circle(points, cyl)[0]
 
 
 SHOULDER_TOL = 0.006    # a slice within this of the body's (or the top's) radius belongs to it
@@ -190,9 +199,9 @@ def observe(rgb: np.ndarray, depth: np.ndarray, camera: Camera, cfg=None) -> lis
         c = Cyl(s.center[0], s.axis[0] / np.linalg.norm(s.axis[0]), float(s.radius[0]), float(s.height[0]))
         top = Cyl(c.center, c.axis, c.radius, c.height, top_radius(pts, c), float(tr.foreign_share[0]))
         if shape_kind(top) == "bottle":   # its top is a neck: its own circle, then the shoulder down to it
-            neck = neck_radius(pts, top)
+            neck, offset = neck_circle(pts, top)
             if np.isfinite(neck) and neck < top.top_radius:
-                top = replace(top, top_radius=neck)
+                top = replace(top, top_radius=neck, top_offset=offset)
             top = replace(top, shoulder=shoulder_height(pts, top))
         out.append(top)
     return out
@@ -316,9 +325,10 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
     A wider top is pinched at its rim from above (one finger inside, one outside) at either side of
     the pour direction `towards` (`sides`: -1 for side-, +1 for side+), each with the hand yaws
     `yaws` (+1, -1: half a wrist turn apart).  A top narrower than the open gripper (a bottle neck)
-    is taken whole from the side: the hand level, coming in across the pour direction from either
-    side, the fingers closing along the pour direction, so the tilt is a roll about the hand's own
-    approach axis and the palm stays beside the neck's opening, not over it.  (The top-down whole
+    is taken whole from the side, at the neck's own centre (`Cyl.top_offset`): the hand level,
+    coming in across the pour direction from either side, the fingers closing along the pour
+    direction, so the tilt is a roll about the hand's own approach axis and the palm stays beside
+    the neck's opening, not over it.  (The top-down whole
     grasp before it dropped 34 of 40 full bottles in the tilt, seeds 7000-7009, and its palm lay
     3 cm over the opening.)  Which candidate the Panda can carry through the whole tilt
     depends on where the pour happens; the planner checks each by IK and takes the best tracked.
@@ -341,7 +351,7 @@ def grasp_candidates(src: Cyl, towards: np.ndarray, yaws: tuple[float, ...] = (1
         for label, s in (("side-", -1.0), ("side+", 1.0)):
             for yaw in yaws:
                 zh, yh = -s * a, yaw * d      # approach towards the axis; fingers along the pour
-                out.append((f"neck {label} yaw{yaw:+.0f}", Pose(np.array([0.0, 0.0, top_z]),
+                out.append((f"neck {label} yaw{yaw:+.0f}", Pose(np.array([0.0, 0.0, top_z]) + src.top_offset,
                                                                  np.stack([np.cross(yh, zh), yh, zh], axis=1))))
         return out
     # Rim pinches: either side of the rim, fingers across the pour direction, so the tilt is a roll

@@ -163,3 +163,23 @@ def test_a_neck_off_the_bodys_fitted_axis_has_its_own_circle():
     assert top_radius(pts, cyl) > WHOLE_TOP_MAX
     assert neck_radius(pts, cyl) == pytest.approx(0.026, abs=0.002) and neck_radius(pts, cyl) < WHOLE_TOP_MAX
     assert np.isnan(neck_radius(pts[z < 0.1], cyl))   # nothing seen in the top slab
+
+
+def test_the_neck_grasp_centres_on_the_necks_own_circle():
+    """The whole grasp of a neck 11 mm off the body's fitted axis closes on the neck's centre
+    (`neck_circle`'s offset, `Cyl.top_offset`), not on the body's axis."""
+    from lfd.policies.pour import neck_circle
+
+    rng = np.random.default_rng(1)
+    z = rng.uniform(0.125, 0.17, 1500)
+    phi = rng.uniform(0, np.pi, 1500)
+    ring = np.array([0.010, 0.004]) + 0.026 * np.c_[np.cos(phi), np.sin(phi)]
+    pts = np.c_[ring, z] + rng.normal(0, 0.0015, (1500, 3))
+    cyl = Cyl(np.array([0, 0, 0.085]), np.array([0, 0, 1.0]), 0.042, 0.17)
+    r, offset = neck_circle(pts, cyl)
+    assert r == pytest.approx(0.026, abs=0.002)
+    assert offset[:2] == pytest.approx([0.010, 0.004], abs=0.002) and abs(offset[2]) < 1e-9
+    assert np.all(neck_circle(pts[:5], cyl)[1] == 0.0)   # too few points: no offset
+    src = replace(cyl, top_radius=r, top_offset=offset)
+    for name, pose in grasp_candidates(src, np.array([1.0, 0.0, 0.0])):
+        assert name.startswith("neck") and pose.pos[:2] == pytest.approx(offset[:2], abs=1e-12)

@@ -134,8 +134,9 @@ def neck_circle(points: np.ndarray, cyl: Cyl) -> tuple[float, np.ndarray]:
         return none
     u = np.cross(cyl.axis, [1.0, 0.0, 0.0] if abs(cyl.axis[0]) < 0.9 else [0.0, 1.0, 0.0])
     u /= np.linalg.norm(u)
+    v = np.cross(cyl.axis, u)
     rel = points[near] - cyl.center
-    x, y = rel @ u, rel @ np.cross(cyl.axis, u)
+    x, y = rel @ u, rel @ v
     keep = np.ones(len(x), bool)
     for _ in range(3):
         A = np.c_[2 * x[keep], 2 * y[keep], np.ones(keep.sum())]
@@ -145,12 +146,7 @@ def neck_circle(points: np.ndarray, cyl: Cyl) -> tuple[float, np.ndarray]:
         keep = res < max(2.5 * 1.4826 * float(np.median(res[keep])), 0.002)
         if keep.sum() < 10:
             return none
-    return r, cx * u + cy * np.cross(cyl.axis, u)
-
-
-def neck_radius(points: np.ndarray, cyl: Cyl) -> float:
-    """The radius of `neck_circle` (m)."""
-    return neck_circle(points, cyl)[0]
+    return r, cx * u + cy * v
 
 
 SHOULDER_TOL = 0.006    # a slice within this of the body's (or the top's) radius belongs to it

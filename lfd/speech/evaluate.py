@@ -67,7 +67,8 @@ def evaluate_speech(clf, seed: int, phrasings: int = 5, unknown: int = 10, progr
     known = [r for r in rows if r["truth"] is not None]
     unk = [r for r in rows if r["truth"] is None]
     asr = "pocketsphinx" if asr_model is None else f"whisper {asr_model}" + (" + grammar" if agree_with_grammar else "")
-    return {"seed": seed, "asr": asr, "n_known": len(known), "n_unknown": len(unk), "rows": rows,
+    return {"seed": seed, "asr": asr, "asr_model": None if asr_model is None else str(asr_model),
+            "agree_with_grammar": bool(agree_with_grammar), "n_known": len(known), "n_unknown": len(unk), "rows": rows,
             "accuracy": float(np.mean([r["object"] == r["truth"] for r in known])),
             "wrong_object": float(np.mean([r["object"] not in (None, r["truth"]) for r in known])),
             "unknown_rejected": float(np.mean([r["object"] is None for r in unk])) if unk else 1.0,
@@ -86,14 +87,12 @@ def markdown(m: dict, objects: list[str]) -> str:
                    for o in objects)
     lines = "\n".join(f"| {r['text']} | {r['voice']} {r['speed']} wpm p{r['pitch']} | {r['snr_db']} | "
                       f"{r['transcript'] or '(' + r['heard'] + ')'} | {r['object'] or 'rejected'} |" for r in m["rows"])
-    asr = m.get("asr", "pocketsphinx")
     grammar = "spectral subtraction, then PocketSphinx 5.1.1 en-us with lfd's command grammar"
-    model = asr.split(" ", 1)[1].removesuffix(" + grammar") if asr != "pocketsphinx" else ""
-    whisper = (f"a local Whisper model (`--asr-model {model}`, faster-whisper, prompted with the object names; "
-               f"lfd.speech.whisper)")
-    how = grammar if asr == "pocketsphinx" else \
+    whisper = (f"a local Whisper model (`--asr-model {m.get('asr_model')}`, faster-whisper, prompted with the object "
+               f"names; lfd.speech.whisper)")
+    how = grammar if m.get("asr_model") is None else \
         (f"both {whisper} and {grammar} (`--agree-with-grammar`: the object stands where both pick it or one "
-         f"picks it and the other none, none where they pick two)" if asr.endswith("+ grammar") else whisper)
+         f"picks it and the other none, none where they pick two)" if m.get("agree_with_grammar") else whisper)
     return f"""Commands synthesized by espeak-ng (8 voices, 130-180 words a minute, pitch 35-65) with white noise
 at 10-20 dB SNR, seed {m["seed"]} (seeds 1-3, 1000, 2000 and 3000 were used before: development and the earlier reports); {how}; the prompt classifier's threshold applies to the
 transcripts.

@@ -150,8 +150,11 @@ def test_dinobot_retrieves_the_matching_image():
 def test_a_neck_off_the_bodys_fitted_axis_has_its_own_circle():
     """Under the depth noise the body's fitted axis lies up to 12 mm off the neck's centre: the
     radial distances from it (`top_radius`) widen the 26 mm neck past the whole grasp's 32 mm, the
-    neck's own circle (`neck_radius`) does not."""
-    from lfd.policies.pour import WHOLE_TOP_MAX, neck_radius
+    neck's own circle (`neck_circle`) does not."""
+    from lfd.policies.pour import WHOLE_TOP_MAX, neck_circle
+
+    def neck_radius(pts, cyl):
+        return neck_circle(pts, cyl)[0]
 
     rng = np.random.default_rng(0)
     z = rng.uniform(0, 0.17, 4000)
